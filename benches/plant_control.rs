@@ -127,7 +127,8 @@ fn bench(c: &mut Criterion) {
         });
         reference.sample(0.5, &mut xd, &mut xdd);
         for ctrl in ["rafsmc", "bl_smc", "pd", "composite"] {
-            let mut c = build_controller(&ControllerSpec::default_for(ctrl).expect("known"), model, &xd[..n]).expect("builds");
+            let mut c =
+                build_controller(&ControllerSpec::default_for(ctrl).expect("known"), model, &xd[..n], Some(1e-4), &[]).expect("builds");
             let mut z = vec![0.0; c.n_internal()];
             let mut zdot = z.clone();
             let mut u = vec![0.0; n];

@@ -13,14 +13,17 @@ fn repo(p: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p)
 }
 
+/// `robot` is a directory under robots/ (`panda`, `vendor/ur10`); its files are named after
+/// the last component.
 fn load(robot: &str) -> FjmModel {
-    let r = fjm::urdf::load_urdf(&repo(&format!("robots/{robot}/{robot}.urdf"))).unwrap();
+    let stem = robot.rsplit('/').next().unwrap_or(robot);
+    let r = fjm::urdf::load_urdf(&repo(&format!("robots/{robot}/{stem}.urdf"))).unwrap();
     let hints: Vec<DriveHint> = r
         .drive_hints
         .iter()
         .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio })
         .collect();
-    let d = load_drive_file(repo(&format!("robots/{robot}/{robot}.drives.toml")), r.model.joint_names(), &hints).unwrap();
+    let d = load_drive_file(repo(&format!("robots/{robot}/{stem}.drives.toml")), r.model.joint_names(), &hints).unwrap();
     FjmModel::new(r.model, d).unwrap()
 }
 
@@ -28,9 +31,17 @@ fn robots() -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(repo("robots"))
         .unwrap()
         .filter_map(|e| e.ok())
-        .filter(|e| e.path().is_dir())
+        .filter(|e| e.path().is_dir() && e.file_name() != "vendor")
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
+    // robots/vendor/<name>/: vendor URDFs with user-written drive files (one README for all).
+    v.extend(
+        std::fs::read_dir(repo("robots/vendor"))
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.path().is_dir())
+            .map(|e| format!("vendor/{}", e.file_name().to_string_lossy())),
+    );
     v.sort();
     v
 }
@@ -40,7 +51,8 @@ fn every_shipped_robot_loads_with_its_drives_and_satisfies_the_identities() {
     let names = robots();
     assert!(names.len() >= 4, "{names:?}");
     for name in names {
-        assert!(Path::new(&repo(&format!("robots/{name}/README.md"))).exists(), "{name}: README.md with the sources is missing");
+        let readme = if name.starts_with("vendor/") { repo("robots/vendor/README.md") } else { repo(&format!("robots/{name}/README.md")) };
+        assert!(readme.exists(), "{name}: README.md with the sources is missing");
         let fjm = load(&name);
         let m = fjm.rigid();
         let n = m.nv();

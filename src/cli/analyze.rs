@@ -1,6 +1,7 @@
 //! `fjm analyze ROBOT.urdf --drives FILE [--q Q] [--json]`: linearization of the FJM at the
 //! static equilibrium holding the links at `q` (default 0): eigenvalues, natural frequencies,
-//! damping ratios and a recommended fixed RK4 step.
+//! damping ratios and a recommended fixed RK4 step (an open-loop plant figure); with
+//! `--surface` the RAFSMC surface design, with `--control-rate HZ` also the sampled-data check.
 
 use std::path::PathBuf;
 
@@ -22,33 +23,80 @@ pub struct AnalyzeArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub q: Option<String>,
     /// Also design the RAFSMC sliding surface at q (zero-dynamics poles at κ times each
-    /// joint's frequency) and report C and the coupled zero dynamics.
+    /// joint's frequency, limited to pole_limit / Ts with --control-rate) and report C, the
+    /// coupled zero dynamics and the smooth closed loop.
     #[arg(long)]
     pub surface: bool,
     /// κ of the surface design (default 2.5, as the RAFSMC default).
     #[arg(long, default_value_t = 2.5, allow_hyphen_values = true)]
     pub kappa: f64,
+    /// Pole limit max |λ|·Ts of the surface design (default 0.25, as the RAFSMC default;
+    /// `inf` for none).
+    #[arg(long, default_value_t = fjm_control::DEFAULT_POLE_LIMIT, allow_hyphen_values = true)]
+    pub pole_limit: f64,
+    /// Control rate [Hz]: design for it and report the sampled-data check of the default
+    /// RAFSMC (the verdict `fjm run` gives before a run) and the discrete-time margins.
+    #[arg(long, allow_hyphen_values = true)]
+    pub control_rate: Option<f64>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
 }
 
-/// The designed surface and the linear analysis of the smooth part of the loop.
-fn surface_report(model: &fjm_plant::FjmModel, q: &[f64], kappa: f64) -> Result<serde_json::Value, CliError> {
-    use fjm_control::{design_surface, Rafsmc, RafsmcConfig, SurfaceSpec};
-    let spec = SurfaceSpec::Scaled { kappa };
-    let design = design_surface(&spec, model, q).map_err(|e| CliError::input(format!("--kappa: {e}")))?;
-    let ctrl = Rafsmc::new(RafsmcConfig { surface: spec, ..RafsmcConfig::default() }, model.clone(), q)
-        .map_err(|e| CliError::input(e.to_string()))?;
+/// The designed surface and the linear analysis of the smooth part of the loop (and, with a
+/// control rate, of the sampled loop).
+fn surface_report(model: &fjm_plant::FjmModel, q: &[f64], args: &AnalyzeArgs, ts: Option<f64>) -> Result<serde_json::Value, CliError> {
+    use fjm_control::{design_surface, sampled_loop_check, Controller, Rafsmc, RafsmcConfig, ReferenceSample, SurfaceSpec};
+    if !(args.kappa.is_finite() && args.kappa > 0.0) {
+        return Err(CliError::input(format!("--kappa: must be > 0, got {}", args.kappa)));
+    }
+    if !(args.pole_limit > 0.0) {
+        return Err(CliError::input(format!("--pole-limit: must be > 0 (inf: none), got {}", args.pole_limit)));
+    }
+    let spec = SurfaceSpec::Scaled { kappa: args.kappa, pole_limit: args.pole_limit };
+    let design = design_surface(&spec, model, q, ts, &[]).map_err(|e| CliError::input(format!("--kappa: {e}")))?;
+    let cfg = RafsmcConfig { surface: spec, ..RafsmcConfig::default() };
+    let mut ctrl = match ts {
+        Some(ts) => Rafsmc::for_period(cfg, model.clone(), q, ts, &[]),
+        // Without a rate the smooth report does not depend on the switching function.
+        None => Rafsmc::new(RafsmcConfig { switching: fjm_control::Switching::Tanh { epsilon: 0.05 }, ..cfg }, model.clone(), q),
+    }
+    .map_err(|e| CliError::input(e.to_string()))?;
     let rep = ctrl.smooth_loop_report(q).map_err(|e| CliError::failed(e.to_string()))?;
     let eig = |v: &[nalgebra::Complex<f64>]| v.iter().map(|l| serde_json::json!({ "re": l.re, "im": l.im })).collect::<Vec<_>>();
+    let n = model.n();
+    let diag = |k: usize| (0..n).map(|i| design.c[(i, k * n + i)]).collect::<Vec<f64>>();
+    let poles: Vec<f64> = design.poles.iter().map(|p| p[0].norm()).collect();
+    let sampled = match ts {
+        Some(ts) => {
+            let mut ws = fjm_plant::PlantWorkspace::new(model);
+            let (x_eq, _) = model.equilibrium(&mut ws, q);
+            let zeros = vec![0.0; x_eq.len()];
+            let law = ctrl.linear_law(&x_eq, &ReferenceSample { x_des: &x_eq, xdot_des: &zeros });
+            let r = sampled_loop_check(model, &law, &x_eq, ts).map_err(|e| CliError::failed(e.to_string()))?;
+            let mut v = serde_json::to_value(&r).map_err(|e| CliError::failed(e.to_string()))?;
+            v["joint_name"] = serde_json::json!(model.joint_names()[r.joint]);
+            v["control_rate"] = serde_json::json!(1.0 / ts);
+            v["margin_to_unit_circle"] = serde_json::json!(1.0 - r.spectral_radius);
+            v["rate_for_pole_limit"] = serde_json::json!(r.rate_for(fjm_control::DEFAULT_POLE_LIMIT));
+            Some(v)
+        }
+        None => None,
+    };
+    let zd_max = rep.zero_dynamics.iter().map(|l| l.norm()).fold(0.0, f64::max);
     Ok(serde_json::json!({
-        "kappa": kappa,
+        "kappa": args.kappa,
+        "pole_limit": args.pole_limit,
+        "pole_limit_rad_s": design.pole_limit_rad_s,
         "joint_frequency": design.joint_frequency,
-        "c1": design.c[0], "c2": design.c[1], "c3": design.c[2], "c4": design.c[3],
+        "pole_magnitude": poles,
+        "limited": design.limited,
+        "c1": diag(0), "c2": diag(1), "c3": diag(2), "c4": diag(3),
         "zero_dynamics": eig(&rep.zero_dynamics),
+        "zero_dynamics_max_abs": zd_max,
         "closed_loop": eig(&rep.closed_loop),
         "closed_loop_stable": rep.stable,
+        "sampled": sampled,
     }))
 }
 
@@ -68,7 +116,12 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
     let (x_eq, u_eq) = model.equilibrium(&mut ws, &q);
     let lin = linearize(&model, &x_eq, &u_eq);
     let modes = lin.modes().map_err(|e| CliError::failed(format!("modal analysis failed: {e}")))?;
-    let surface = if args.surface { Some(surface_report(&model, &q, args.kappa)?) } else { None };
+    let ts = match args.control_rate {
+        Some(hz) if hz.is_finite() && hz > 0.0 && hz <= 1e9 => Some(1.0 / hz),
+        Some(hz) => return Err(CliError::input(format!("--control-rate: must be a rate in (0, 1e9] Hz, got {hz}"))),
+        None => None,
+    };
+    let surface = if args.surface || ts.is_some() { Some(surface_report(&model, &q, args, ts)?) } else { None };
     if args.json {
         let m: Vec<_> = modes
             .modes
@@ -101,20 +154,38 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         modes.max_abs, modes.rk4_stability_limit, modes.recommended_rk4_step
     );
     if let Some(sf) = &surface {
-        println!("RAFSMC surface (κ = {}): s_i = c1 e_q + c2 r e_θm + c3 ė_q + c4 r ė_θm", args.kappa);
+        let lim = sf["pole_limit_rad_s"].as_f64().map_or("none".to_string(), |l| format!("{l:.4e} rad/s"));
+        println!("RAFSMC surface (κ = {}, pole limit {lim}): s = C1 e_q + C2 r e_θm + C3 ė_q + r ė_θm, placed per joint on the linearization with gravity, the other links free", args.kappa);
         for (i, name) in model.joint_names().iter().enumerate() {
             let c = |k: &str| sf[k][i].as_f64().unwrap_or(f64::NAN);
-            let w = sf["joint_frequency"][i].as_f64().unwrap_or(f64::NAN);
-            println!("  {name:<20} ω = {w:>10.4} rad/s  c = [{:.6e}, {:.6e}, {:.6e}, {:.6e}]", c("c1"), c("c2"), c("c3"), c("c4"));
+            let limited = if sf["limited"][i].as_bool() == Some(true) { " (limited)" } else { "" };
+            println!(
+                "  {name:<24} ω = {:>10.4} rad/s  poles |λ| = {:>10.4}{limited}  C_i = [{:.4e}, {:.4e}, {:.4e}, {:.4e}]",
+                c("joint_frequency"),
+                c("pole_magnitude"),
+                c("c1"),
+                c("c2"),
+                c("c3"),
+                c("c4")
+            );
         }
-        let zd: Vec<String> = sf["zero_dynamics"]
-            .as_array()
-            .into_iter()
-            .flatten()
-            .map(|l| format!("{:.4}{:+.4}j", l["re"].as_f64().unwrap_or(f64::NAN), l["im"].as_f64().unwrap_or(f64::NAN)))
-            .collect();
-        println!("  coupled zero dynamics: {}", zd.join(", "));
-        println!("  smooth closed loop stable: {}", sf["closed_loop_stable"]);
+        println!("  coupled zero dynamics: max |λ| = {:.4e} rad/s", sf["zero_dynamics_max_abs"].as_f64().unwrap_or(f64::NAN));
+        println!("  smooth closed loop (continuous time) stable: {}", sf["closed_loop_stable"]);
+        if let Some(sm) = sf["sampled"].as_object() {
+            let f = |k: &str| sm.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+            println!(
+                "  sampled closed loop at {} Hz (ZOH): {} — spectral radius {:.6} (margin {:.3e}), fastest mode |λ| = {:.4e} rad/s, |λ|·Ts = {:.3} on joint `{}`; |λ|·Ts ≤ {} needs ≥ {:.0} Hz",
+                f("control_rate"),
+                sm.get("verdict").and_then(|v| v.as_str()).unwrap_or("?"),
+                f("spectral_radius"),
+                f("margin_to_unit_circle"),
+                f("fastest_continuous"),
+                f("fastest_continuous_ts"),
+                sm.get("joint_name").and_then(|v| v.as_str()).unwrap_or("?"),
+                fjm_control::DEFAULT_POLE_LIMIT,
+                f("rate_for_pole_limit").ceil()
+            );
+        }
     }
     Ok(())
 }

@@ -109,7 +109,7 @@ pub fn time_fjm(model: &fjm_plant::FjmModel, states: &States, batches: usize) ->
     reference.sample(0.5, &mut xd, &mut xdd);
     for name in ["rafsmc", "bl_smc", "pd", "composite"] {
         let spec = ControllerSpec::default_for(name).expect("known controller");
-        let mut c = build_controller(&spec, model, &xd[..n]).map_err(|e| CliError::failed(format!("{name}: {e}")))?;
+        let mut c = build_controller(&spec, model, &xd[..n], Some(1e-4), &[]).map_err(|e| CliError::failed(format!("{name}: {e}")))?;
         let mut z = vec![0.0; c.n_internal()];
         let mut zdot = z.clone();
         let mut u = vec![0.0; n];

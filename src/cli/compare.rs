@@ -35,6 +35,9 @@ pub struct CompareArgs {
     /// Do not draw the overlaid plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// Run even when the pre-run sampled-data check refuses a controller design.
+    #[arg(long)]
+    pub force: bool,
 }
 
 fn num(v: Option<f64>) -> String {
@@ -88,16 +91,28 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         specs.push((n.to_string(), spec));
     }
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-compare", base.scenario.name)));
+    if !args.force {
+        // Every controller's pre-run check before any runs.
+        for (name, spec) in &specs {
+            let mut sc = base.scenario.clone();
+            sc.controller = spec.clone();
+            let pre = fjm_sim::precheck(&base.with_scenario(sc)).map_err(|e| CliError::input(format!("controller `{name}`: {e}")))?;
+            if !pre.passed() {
+                return Err(CliError::input(format!("controller `{name}`: {}; --force runs it anyway", pre.line())));
+            }
+        }
+    }
     let mut reports = Vec::new();
     for (name, spec) in specs {
         let mut sc = base.scenario.clone();
         sc.controller = spec;
         let loaded = base.with_scenario(sc);
-        let report = execute(&loaded, &ExecuteOptions { out_dir: dir.join(&name), plots: Some(false) }).map_err(|e| {
-            let mut c = sim_error(e);
-            c.message = format!("controller `{name}`: {}", c.message);
-            c
-        })?;
+        let report =
+            execute(&loaded, &ExecuteOptions { out_dir: dir.join(&name), plots: Some(false), force: args.force }).map_err(|e| {
+                let mut c = sim_error(e);
+                c.message = format!("controller `{name}`: {}", c.message);
+                c
+            })?;
         reports.push((name, report));
     }
     // Table, CSV, JSON.

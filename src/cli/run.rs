@@ -32,6 +32,9 @@ pub struct RunArgs {
     /// Do not draw plots (overrides `[output] plots`).
     #[arg(long)]
     pub no_plots: bool,
+    /// Run even when the pre-run sampled-data check refuses the controller design.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Loads a scenario file, or the embedded default; errors are bad input (exit 2).
@@ -51,6 +54,7 @@ pub fn load(path: Option<&Path>) -> Result<LoadedScenario, CliError> {
 pub fn sim_error(e: SimError) -> CliError {
     match e {
         SimError::Scenario(e) => CliError::input(e.to_string()),
+        e @ SimError::Precheck(_) => CliError::input(e.to_string()),
         other => CliError::failed(other.to_string()),
     }
 }
@@ -159,7 +163,8 @@ pub fn default_out(name: &str) -> PathBuf {
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let loaded = load(args.scenario.as_deref())?;
     let dir = args.out.clone().unwrap_or_else(|| default_out(&loaded.scenario.name));
-    let report = execute(&loaded, &ExecuteOptions { out_dir: dir.clone(), plots: args.no_plots.then_some(false) }).map_err(sim_error)?;
+    let report = execute(&loaded, &ExecuteOptions { out_dir: dir.clone(), plots: args.no_plots.then_some(false), force: args.force })
+        .map_err(sim_error)?;
     let s = &report.summary;
     if !args.quiet || s.status != Status::Ok {
         print!("{}", table(s, &dir));

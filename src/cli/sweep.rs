@@ -43,6 +43,9 @@ pub struct SweepArgs {
     /// No progress bar and no summary on success.
     #[arg(long)]
     pub quiet: bool,
+    /// Run even when the pre-run sampled-data check refuses a point's controller design.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs `fjm sweep`.
@@ -61,7 +64,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     }
     // Fail early on the robot files (once, not per run).
     base.nominal_model().map_err(|e| CliError::input(e.to_string()))?;
-    let rows = run_points(&base, &plan.params, &points, args.quiet).map_err(|e| CliError::input(e.to_string()))?;
+    let rows = run_points(&base, &plan.params, &points, args.quiet, args.force).map_err(|e| CliError::input(e.to_string()))?;
     let head = header(&plan.params);
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-sweep", base.scenario.name)));
     std::fs::create_dir_all(&dir).map_err(|e| CliError::failed(format!("{}: {e}", dir.display())))?;

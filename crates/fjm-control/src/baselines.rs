@@ -13,6 +13,7 @@
 
 use fjm_dynamics::rnea;
 use fjm_plant::{FjmModel, PlantWorkspace};
+use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{Controller, ReferenceSample};
@@ -56,29 +57,52 @@ pub struct BlSmc {
     cfg: BlSmcConfig,
     nominal: FjmModel,
     ws: PlantWorkspace,
-    c: [Vec<f64>; 4],
-    r: Vec<f64>,
+    /// C (n × 4n) on the link-side-scaled error.
+    c: DMatrix<f64>,
+    /// Diagonal of T (4n).
+    t_scale: Vec<f64>,
+    /// Diagonal of C T B (n): C4 is diagonal for every surface the helper makes.
+    ctb: Vec<f64>,
     fnom: Vec<f64>,
-    s: Vec<f64>,
+    v: DVector<f64>,
+    s: DVector<f64>,
+    w: DVector<f64>,
 }
 
 impl BlSmc {
-    /// Builds it on the nominal model, designing the surface at `q_design`.
+    /// Builds it on the nominal model, designing the surface at `q_design` without a control
+    /// period (no pole limit; see [`BlSmc::for_period`]).
     pub fn new(cfg: BlSmcConfig, nominal: FjmModel, q_design: &[f64]) -> Result<Self, ControlError> {
+        Self::build(cfg, nominal, q_design, None, &[])
+    }
+
+    /// Builds it for a digital loop of period `ts` (the surface's pole limit applies).
+    pub fn for_period(cfg: BlSmcConfig, nominal: FjmModel, q_design: &[f64], ts: f64, along: &[Vec<f64>]) -> Result<Self, ControlError> {
+        Self::build(cfg, nominal, q_design, Some(ts), along)
+    }
+
+    fn build(cfg: BlSmcConfig, nominal: FjmModel, q_design: &[f64], ts: Option<f64>, along: &[Vec<f64>]) -> Result<Self, ControlError> {
         positive("lambda", cfg.lambda)?;
         positive("eta", cfg.eta)?;
         positive("phi", cfg.phi)?;
-        let d = design_surface(&cfg.surface, &nominal, q_design)?;
+        let d = design_surface(&cfg.surface, &nominal, q_design, ts, along)?;
         let n = nominal.n();
-        if d.c[3].iter().zip(nominal.input_matrix_diag()).any(|(c4, b)| (c4 * b).abs() < 1e-300) {
+        let r = nominal.reduction();
+        let t_scale: Vec<f64> = (0..4 * n).map(|k| if matches!(k / n, 1 | 3) { r[k % n] } else { 1.0 }).collect();
+        let b = nominal.input_matrix_diag();
+        let ctb: Vec<f64> = (0..n).map(|i| d.c[(i, 3 * n + i)] * r[i] * b[i]).collect();
+        if ctb.iter().any(|v| v.abs() < 1e-300 || !v.is_finite()) {
             return Err(ControlError::SingularCb { sigma_min: 0.0 });
         }
         Ok(Self {
             ws: PlantWorkspace::new(&nominal),
-            r: nominal.reduction().to_vec(),
             c: d.c,
+            t_scale,
+            ctb,
             fnom: vec![0.0; 4 * n],
-            s: vec![0.0; n],
+            v: DVector::zeros(4 * n),
+            s: DVector::zeros(n),
+            w: DVector::zeros(n),
             cfg,
             nominal,
         })
@@ -95,21 +119,18 @@ impl Controller for BlSmc {
     fn compute(&mut self, _t: f64, x: &[f64], reference: &ReferenceSample<'_>, _z: &[f64], u: &mut [f64], _zdot: &mut [f64]) {
         let n = self.nominal.n();
         self.nominal.drift(&mut self.ws, x, &mut self.fnom);
-        let b = self.nominal.input_matrix_diag();
+        for k in 0..4 * n {
+            self.v[k] = self.t_scale[k] * (x[k] - reference.x_des[k]);
+        }
+        self.s.gemv(1.0, &self.c, &self.v, 0.0);
+        for k in 0..4 * n {
+            self.v[k] = self.t_scale[k] * (self.fnom[k] - reference.xdot_des[k]);
+        }
+        self.w.gemv(1.0, &self.c, &self.v, 0.0);
         let limits = self.nominal.input_limits();
         for i in 0..n {
-            let r = self.r[i];
-            let sc = [1.0, r, 1.0, r];
-            let mut s = 0.0;
-            let mut w = 0.0;
-            for (blk, scale) in sc.iter().enumerate() {
-                let k = blk * n + i;
-                s += self.c[blk][i] * scale * (x[k] - reference.x_des[k]);
-                w += self.c[blk][i] * scale * (self.fnom[k] - reference.xdot_des[k]);
-            }
-            self.s[i] = s;
-            let ctb = self.c[3][i] * r * b[i];
-            let ui = (-w - self.cfg.lambda * s - self.cfg.eta * (s / self.cfg.phi).clamp(-1.0, 1.0)) / ctb;
+            let s = self.s[i];
+            let ui = (-self.w[i] - self.cfg.lambda * s - self.cfg.eta * (s / self.cfg.phi).clamp(-1.0, 1.0)) / self.ctb[i];
             u[i] = ui.clamp(-limits[i], limits[i]);
         }
     }
@@ -117,7 +138,7 @@ impl Controller for BlSmc {
         (0..self.nominal.n()).map(|i| format!("s_{i}")).collect()
     }
     fn diagnostics(&self) -> &[f64] {
-        &self.s
+        self.s.as_slice()
     }
 }
 

@@ -1,5 +1,7 @@
 //! The one controller trait every controller implements, and the reference sample it reads.
 
+use crate::sampled_check::{numerical_law, LinearLaw};
+
 /// The desired state at one instant: `x_des` and `ẋ_des` (both 4n, order `[q, θm, q̇, θ̇m]`).
 #[derive(Clone, Copy, Debug)]
 pub struct ReferenceSample<'a> {
@@ -42,5 +44,14 @@ pub trait Controller: Send {
     /// Diagnostics of the last `compute` call, `diagnostic_names().len()` values.
     fn diagnostics(&self) -> &[f64] {
         &[]
+    }
+    /// The linearized smooth part of the law at the hold point `x_eq` (a static equilibrium of
+    /// the nominal model, `reference` holding it), for the sampled-data check
+    /// ([`crate::sampled_check`]). The default differentiates [`Controller::compute`]
+    /// numerically with every internal state; a controller whose internal states include pure
+    /// integrators that do not feed back, or whose law is not differentiable at the hold point
+    /// (`sig(·)^γ`), overrides it.
+    fn linear_law(&mut self, x_eq: &[f64], reference: &ReferenceSample<'_>) -> LinearLaw {
+        numerical_law(self, x_eq, reference)
     }
 }

@@ -13,6 +13,7 @@ pub mod controller;
 pub mod error;
 pub mod rafsmc;
 pub mod reference;
+pub mod sampled_check;
 pub mod spec;
 pub mod surface;
 
@@ -21,5 +22,8 @@ pub use controller::{Controller, ReferenceSample};
 pub use error::ControlError;
 pub use rafsmc::{Adaptation, BoundFunction, Rafsmc, RafsmcConfig, Switching};
 pub use reference::{ConsistentReference, ExplicitReference, LinkTrajectory, Reference, Signal, Waypoint};
+pub use sampled_check::{numerical_law, sampled_loop_check, LinearLaw, SampledLoopReport, Verdict, MARGINAL_POLE_TS};
 pub use spec::{build_controller, ControllerSpec};
-pub use surface::{design_surface, smooth_loop_report, SmoothLoopReport, SurfaceDesign, SurfaceSpec};
+pub use surface::{
+    coupled_zero_dynamics, design_surface, link_rows, smooth_loop_report, SmoothLoopReport, SurfaceDesign, SurfaceSpec, DEFAULT_POLE_LIMIT,
+};

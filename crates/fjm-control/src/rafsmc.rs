@@ -23,7 +23,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::controller::{Controller, ReferenceSample};
 use crate::error::ControlError;
-use crate::surface::{design_surface, smooth_loop_report, SmoothLoopReport, SurfaceSpec};
+use crate::sampled_check::LinearLaw;
+use crate::surface::{design_surface, is_block_diagonal, smooth_loop_report, SmoothLoopReport, SurfaceSpec};
 
 /// The function `h(x)` of the disturbance bound `‖H‖ ≤ α h(x) + β` (14).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -54,6 +55,14 @@ pub enum Switching {
         /// Floor of σ (0: the paper, smoothing vanishes as t → ∞).
         #[serde(default)]
         sigma_min: f64,
+    },
+    /// `tanh(s/ε)` with the boundary layer sized for the adapted gain and the control period,
+    /// `ε = K Ts / bandwidth`: the switching term `K tanh(s/ε)` has the slope `bandwidth / Ts`
+    /// at s = 0 whatever K has adapted to (the default, bandwidth = 0.1: a reaching mode at
+    /// `|λ| Ts = 0.1`), and saturates at K. Needs the control period ([`Rafsmc::for_period`]).
+    Sampled {
+        /// Slope of `K sw(s)` at s = 0 times Ts, in (0, 1].
+        bandwidth: f64,
     },
     /// `tanh(s/ε)`.
     Tanh {
@@ -134,7 +143,7 @@ impl Default for RafsmcConfig {
             rho: 2.0,
             surface: SurfaceSpec::default(),
             bound: BoundFunction::ErrorNorm,
-            switching: Switching::Tanh { epsilon: 0.05 },
+            switching: Switching::Sampled { bandwidth: 0.1 },
             adaptation: Adaptation::default(),
             consistent_units: true,
             norm_c34: true,
@@ -202,6 +211,11 @@ impl RafsmcConfig {
                     return bad("switching.epsilon", format!("must be > 0, got {epsilon}"));
                 }
             }
+            Switching::Sampled { bandwidth } => {
+                if !(bandwidth > 0.0 && bandwidth <= 1.0) {
+                    return bad("switching.bandwidth", format!("must lie in (0, 1], got {bandwidth}"));
+                }
+            }
         }
         Ok(())
     }
@@ -241,10 +255,10 @@ pub struct Rafsmc {
     m: usize,
     /// C (m × 4n), acting on e = T x̂.
     c: DMatrix<f64>,
-    /// The four diagonal blocks of C (n each) when C is block-diagonal (every mode but
-    /// `literal_2n`): then s, w and U are per-joint sums instead of dense products.
+    /// The four diagonal blocks of C (n each) when C is block-diagonal (an explicit diagonal
+    /// C, not `literal_2n`): then s and w are per-joint sums instead of dense products.
     c_diag: Option<[Vec<f64>; 4]>,
-    /// Diagonal of (C T B)⁻¹ in the block-diagonal case.
+    /// Diagonal of (C T B)⁻¹ when it is diagonal (C4 diagonal; empty otherwise).
     cb_inv_diag: Vec<f64>,
     /// (C T B)⁻¹ or its pseudo-inverse (n × m).
     cb_inv: DMatrix<f64>,
@@ -253,6 +267,8 @@ pub struct Rafsmc {
     /// Diagonal of T (4n).
     t_scale: Vec<f64>,
     limits: Vec<f64>,
+    /// Control period (needed by [`Switching::Sampled`]).
+    ts: Option<f64>,
     // buffers
     e: DVector<f64>,
     zdot_e: DVector<f64>,
@@ -267,33 +283,42 @@ pub struct Rafsmc {
 }
 
 impl Rafsmc {
-    /// Builds the controller on the nominal model, designing C at configuration `q_design`.
+    /// Builds the controller on the nominal model, designing C at configuration `q_design`
+    /// without a control period (no pole limit; see [`Rafsmc::for_period`]).
     pub fn new(cfg: RafsmcConfig, nominal: FjmModel, q_design: &[f64]) -> Result<Self, ControlError> {
+        Self::build(cfg, nominal, q_design, None, &[])
+    }
+
+    /// Builds the controller for a digital loop of period `ts`: the surface design limits the
+    /// zero-dynamics poles to `pole_limit / ts` at `q_design` and at the configurations `along`
+    /// ([`SurfaceSpec::Scaled`]).
+    pub fn for_period(cfg: RafsmcConfig, nominal: FjmModel, q_design: &[f64], ts: f64, along: &[Vec<f64>]) -> Result<Self, ControlError> {
+        Self::build(cfg, nominal, q_design, Some(ts), along)
+    }
+
+    fn build(cfg: RafsmcConfig, nominal: FjmModel, q_design: &[f64], ts: Option<f64>, along: &[Vec<f64>]) -> Result<Self, ControlError> {
         cfg.validate()?;
+        if matches!(cfg.switching, Switching::Sampled { .. }) && ts.is_none() {
+            return Err(ControlError::InvalidParameter {
+                name: "switching".into(),
+                reason: "`sampled` sizes the boundary layer by the control period: build with Rafsmc::for_period".into(),
+            });
+        }
         let n = nominal.n();
-        let design = design_surface(&cfg.surface, &nominal, q_design)?;
+        let design = design_surface(&cfg.surface, &nominal, q_design, ts, along)?;
         let r = nominal.reduction();
         let t_scale: Vec<f64> = (0..4 * n).map(|k| if cfg.consistent_units && matches!(k / n, 1 | 3) { r[k % n] } else { 1.0 }).collect();
         // C on link-side units; without consistent units fold T into C (same surface).
         let m = if cfg.literal_2n { 2 * n } else { n };
         let mut c = DMatrix::zeros(m, 4 * n);
         for i in 0..n {
-            for blk in 0..4 {
-                let unit = if cfg.consistent_units {
-                    1.0
-                } else if matches!(blk, 1 | 3) {
-                    r[i]
-                } else {
-                    1.0
-                };
-                let val = design.c[blk][i] * unit;
-                if cfg.literal_2n {
-                    // rows 0..n: link errors (C1, C3); rows n..2n: motor errors (C2, C4)
-                    let row = if matches!(blk, 0 | 2) { i } else { n + i };
-                    c[(row, blk * n + i)] = val;
-                } else {
-                    c[(i, blk * n + i)] = val;
-                }
+            for col in 0..4 * n {
+                let (blk, j) = (col / n, col % n);
+                let unit = if !cfg.consistent_units && matches!(blk, 1 | 3) { r[j] } else { 1.0 };
+                let val = design.c[(i, col)] * unit;
+                // literal: rows 0..n link errors (C1, C3); rows n..2n motor errors (C2, C4)
+                let row = if cfg.literal_2n && matches!(blk, 1 | 3) { n + i } else { i };
+                c[(row, col)] = val;
             }
         }
         // C T B (m × n): only the θ̇m columns of C meet B = [0;0;0;diag(b)].
@@ -322,8 +347,10 @@ impl Rafsmc {
         };
         let limits = nominal.input_limits().to_vec();
         let ws = PlantWorkspace::new(&nominal);
-        let c_diag = (!cfg.literal_2n).then(|| std::array::from_fn(|blk| (0..n).map(|i| c[(i, blk * n + i)]).collect::<Vec<f64>>()));
-        let cb_inv_diag = if cfg.literal_2n { Vec::new() } else { (0..n).map(|i| cb_inv[(i, i)]).collect() };
+        let cb_is_diag = m == n && (0..n).all(|i| (0..n).all(|j| i == j || cb_inv[(i, j)] == 0.0));
+        let c_diag = (!cfg.literal_2n && is_block_diagonal(&c))
+            .then(|| std::array::from_fn(|blk| (0..n).map(|i| c[(i, blk * n + i)]).collect::<Vec<f64>>()));
+        let cb_inv_diag = if cb_is_diag { (0..n).map(|i| cb_inv[(i, i)]).collect() } else { Vec::new() };
         Ok(Self {
             c_diag,
             cb_inv_diag,
@@ -336,6 +363,7 @@ impl Rafsmc {
             c_norm,
             t_scale,
             limits,
+            ts,
             e: DVector::zeros(4 * n),
             zdot_e: DVector::zeros(4 * n),
             fnom: vec![0.0; 4 * n],
@@ -461,6 +489,11 @@ impl Controller for Rafsmc {
                 }
             }),
             Switching::Tanh { epsilon } => self.s.iter().zip(self.sw.iter_mut()).for_each(|(s, o)| *o = (s / epsilon).tanh()),
+            Switching::Sampled { bandwidth } => {
+                let slope = bandwidth / self.ts.unwrap_or(f64::NAN);
+                let inv_eps = slope / gain;
+                self.s.iter().zip(self.sw.iter_mut()).for_each(|(s, o)| *o = (s * inv_eps).tanh());
+            }
             Switching::Sat { epsilon } => self.s.iter().zip(self.sw.iter_mut()).for_each(|(s, o)| *o = (s / epsilon).clamp(-1.0, 1.0)),
             Switching::Paper { p, sigma_min } => {
                 // K² s / (K ‖s‖ + σ(t)) = K · [K s / (K ‖s‖ + σ)]
@@ -475,7 +508,7 @@ impl Controller for Rafsmc {
         for row in 0..self.m {
             self.rhs[row] = -cfg.mu * self.s[row] - k_sw * self.sw[row] - self.w[row];
         }
-        if self.c_diag.is_some() {
+        if !self.cb_inv_diag.is_empty() {
             for i in 0..self.n {
                 self.u[i] = self.cb_inv_diag[i] * self.rhs[i];
             }
@@ -507,6 +540,33 @@ impl Controller for Rafsmc {
         self.diag[..self.m].copy_from_slice(self.s.as_slice());
         self.diag[self.m] = gain;
         self.diag[self.m + 1] = h;
+    }
+
+    /// The smooth part at the hold point, with ζ = C z (m states; the other directions of z
+    /// do not feed back, α̂ and β̂ enter only through K·sw(s), which is second order at s = 0):
+    /// `δU = (CTB)⁻¹[−(μ + λ_sw + k) C T − C T A T⁻¹ T] δx − (CTB)⁻¹ (μ + λ_sw) k δζ`,
+    /// `δζ̇ = C T δx` (sig(·)^γ dropped), with `λ_sw` the slope of `K sw(s)` at s = 0 for the
+    /// initial estimates (bandwidth/Ts for `sampled`, K₀/ε for tanh and sat, K₀²/σ(0) for the
+    /// paper's smoothing, 0 for sign).
+    fn linear_law(&mut self, x_eq: &[f64], _reference: &ReferenceSample<'_>) -> LinearLaw {
+        let (n, nx, m) = (self.n, 4 * self.n, self.m);
+        let cfg = &self.cfg;
+        let k0 = cfg.rho + self.c_norm * cfg.adaptation.beta0;
+        let lam_sw = match cfg.switching {
+            Switching::Sign => 0.0,
+            Switching::Sampled { bandwidth } => bandwidth / self.ts.unwrap_or(f64::NAN),
+            Switching::Tanh { epsilon } | Switching::Sat { epsilon } => k0 / epsilon,
+            Switching::Paper { sigma_min, .. } => k0 * k0 / 1f64.max(sigma_min),
+        };
+        let a = crate::surface::drift_jacobian(&self.nominal, x_eq);
+        let t = DMatrix::from_diagonal(&DVector::from_column_slice(&self.t_scale));
+        let ct = &self.c * &t;
+        let cta = &ct * &a;
+        let gain = cfg.mu + lam_sw;
+        let du_dx = &self.cb_inv * (&ct * (-(gain + cfg.k)) - cta);
+        let du_dz = &self.cb_inv * (-(gain * cfg.k));
+        debug_assert_eq!((du_dx.nrows(), du_dx.ncols(), ct.nrows()), (n, nx, m));
+        LinearLaw { du_dx, du_dz, dzdot_dx: ct, dzdot_dz: DMatrix::zeros(m, m) }
     }
 
     fn diagnostic_names(&self) -> Vec<String> {

@@ -56,13 +56,23 @@ impl ControllerSpec {
     }
 }
 
-/// Builds a controller on the nominal model, designing model-based gains at `q_design`.
-pub fn build_controller(spec: &ControllerSpec, nominal: &FjmModel, q_design: &[f64]) -> Result<Box<dyn Controller>, ControlError> {
+/// Builds a controller on the nominal model, designing model-based gains at `q_design` for a
+/// digital loop of period `ts` (`None`: a design that ignores the sampling, e.g. for analysis),
+/// with `along` further configurations the design must also suit (samples of the reference).
+pub fn build_controller(
+    spec: &ControllerSpec,
+    nominal: &FjmModel,
+    q_design: &[f64],
+    ts: Option<f64>,
+    along: &[Vec<f64>],
+) -> Result<Box<dyn Controller>, ControlError> {
     let nominal = nominal.clone();
-    Ok(match spec {
-        ControllerSpec::Rafsmc(c) => Box::new(Rafsmc::new(c.clone(), nominal, q_design)?),
-        ControllerSpec::BlSmc(c) => Box::new(BlSmc::new(c.clone(), nominal, q_design)?),
-        ControllerSpec::Pd(c) => Box::new(PdGravity::new(c.clone(), nominal, q_design)?),
-        ControllerSpec::Composite(c) => Box::new(Composite::new(c.clone(), nominal, q_design)?),
+    Ok(match (spec, ts) {
+        (ControllerSpec::Rafsmc(c), Some(ts)) => Box::new(Rafsmc::for_period(c.clone(), nominal, q_design, ts, along)?),
+        (ControllerSpec::Rafsmc(c), None) => Box::new(Rafsmc::new(c.clone(), nominal, q_design)?),
+        (ControllerSpec::BlSmc(c), Some(ts)) => Box::new(BlSmc::for_period(c.clone(), nominal, q_design, ts, along)?),
+        (ControllerSpec::BlSmc(c), None) => Box::new(BlSmc::new(c.clone(), nominal, q_design)?),
+        (ControllerSpec::Pd(c), _) => Box::new(PdGravity::new(c.clone(), nominal, q_design)?),
+        (ControllerSpec::Composite(c), _) => Box::new(Composite::new(c.clone(), nominal, q_design)?),
     })
 }

@@ -11,7 +11,7 @@ fn nominal() -> FjmModel {
 }
 
 fn build(cfg: RafsmcConfig) -> Result<Rafsmc, ControlError> {
-    Rafsmc::new(cfg, nominal(), &[0.0, 0.0])
+    Rafsmc::for_period(cfg, nominal(), &[0.0, 0.0], 1e-4, &[])
 }
 
 fn expect_param(cfg: RafsmcConfig, name: &str) {
@@ -76,7 +76,10 @@ fn wrong_dimensions() {
         ..Default::default()
     };
     assert!(matches!(build(cfg), Err(ControlError::Dimension { expected: 2, got: 3, .. })));
-    assert!(matches!(Rafsmc::new(RafsmcConfig::default(), nominal(), &[0.0]), Err(ControlError::Dimension { expected: 2, got: 1, .. })));
+    assert!(matches!(
+        Rafsmc::for_period(RafsmcConfig::default(), nominal(), &[0.0], 1e-4, &[]),
+        Err(ControlError::Dimension { expected: 2, got: 1, .. })
+    ));
 }
 
 #[test]
@@ -93,7 +96,7 @@ fn bad_poles() {
         RafsmcConfig { surface: SurfaceSpec::Poles { poles: vec![[-1.0, 0.0], [-1.0, 2.0], [-1.0, 3.0]] }, ..Default::default() },
         "surface.poles",
     );
-    expect_param(RafsmcConfig { surface: SurfaceSpec::Scaled { kappa: 0.0 }, ..Default::default() }, "surface.kappa");
+    expect_param(RafsmcConfig { surface: SurfaceSpec::Scaled { kappa: 0.0, pole_limit: 0.25 }, ..Default::default() }, "surface.kappa");
 }
 
 #[test]
@@ -104,7 +107,7 @@ fn baseline_gains_are_validated() {
         ("damping_ratio", ControllerSpec::Pd(fjm_control::PdConfig { damping_ratio: -1.0, ..Default::default() })),
         ("bandwidth_factor", ControllerSpec::Composite(fjm_control::CompositeConfig { bandwidth_factor: 0.0, ..Default::default() })),
     ] {
-        match fjm_control::build_controller(&spec, &n, &[0.0, 0.0]) {
+        match fjm_control::build_controller(&spec, &n, &[0.0, 0.0], Some(1e-4), &[]) {
             Err(ControlError::InvalidParameter { name: got, .. }) => assert_eq!(got, name),
             Err(e) => panic!("{name}: unexpected {e}"),
             Ok(_) => panic!("{name}: built"),

@@ -25,7 +25,7 @@ fn run(spec: &ControllerSpec, plant: &FjmModel, nominal: &FjmModel, dist: Option
         // motor at its consistent value for the offset link angle: θm = r⁻¹(q + Ks⁻¹ τ_d)
         x[n + i] += 0.1 / nominal.reduction()[i];
     }
-    let mut ctrl = build_controller(spec, nominal, &xd[..n]).unwrap();
+    let mut ctrl = build_controller(spec, nominal, &xd[..n], Some(1e-4), &[]).unwrap();
     let mut z = vec![0.0; ctrl.n_internal()];
     let mut zdot = vec![0.0; ctrl.n_internal()];
     ctrl.init_internal(0.0, &x, &ReferenceSample { x_des: &xd, xdot_des: &xdd }, &mut z);
@@ -164,7 +164,7 @@ fn rafsmc_tracks_a_single_flexible_link() {
     let mut x = xd.clone();
     x[0] += 0.2;
     x[1] += 0.2;
-    let mut ctrl = build_controller(&ControllerSpec::default_for("rafsmc").unwrap(), &nominal, &xd[..1]).unwrap();
+    let mut ctrl = build_controller(&ControllerSpec::default_for("rafsmc").unwrap(), &nominal, &xd[..1], Some(1e-4), &[]).unwrap();
     let mut z = vec![0.0; ctrl.n_internal()];
     let mut zdot = z.clone();
     ctrl.init_internal(0.0, &x, &ReferenceSample { x_des: &xd, xdot_des: &xdd }, &mut z);

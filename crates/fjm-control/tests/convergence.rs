@@ -25,7 +25,7 @@ fn simulate(cfg: RafsmcConfig, t_end: f64) -> (Run, Rafsmc) {
         x[i] += 0.05;
         x[n + i] += 0.05 / nominal.reduction()[i];
     }
-    let mut ctrl = Rafsmc::new(cfg, nominal.clone(), &xd[..n]).unwrap();
+    let mut ctrl = Rafsmc::for_period(cfg, nominal.clone(), &xd[..n], 1e-4, &[]).unwrap();
     let mut z = vec![0.0; ctrl.n_internal()];
     let mut zdot = z.clone();
     ctrl.init_internal(0.0, &x, &ReferenceSample { x_des: &xd, xdot_des: &xdd }, &mut z);
@@ -95,7 +95,7 @@ fn paper_literal_surface_does_not_converge() {
 #[test]
 fn designed_surface_gives_a_stable_smooth_loop() {
     let nominal = FjmModel::new(planar2(1.0), drives(1.0, 1.0)).unwrap();
-    let ctrl = Rafsmc::new(RafsmcConfig::default(), nominal, &[0.3, -0.2]).unwrap();
+    let ctrl = Rafsmc::for_period(RafsmcConfig::default(), nominal, &[0.3, -0.2], 1e-4, &[]).unwrap();
     let rep = ctrl.smooth_loop_report(&[0.3, -0.2]).unwrap();
     assert_eq!(rep.zero_dynamics.len(), 6);
     assert!(rep.stable, "closed loop {:?}", rep.closed_loop);
@@ -106,7 +106,7 @@ fn designed_surface_gives_a_stable_smooth_loop() {
         ..Default::default()
     };
     let nominal = FjmModel::new(planar2(1.0), drives(1.0, 1.0)).unwrap();
-    let rep_slow = Rafsmc::new(slow, nominal, &[0.3, -0.2]).unwrap().smooth_loop_report(&[0.3, -0.2]).unwrap();
+    let rep_slow = Rafsmc::for_period(slow, nominal, &[0.3, -0.2], 1e-4, &[]).unwrap().smooth_loop_report(&[0.3, -0.2]).unwrap();
     let slowest = |v: &[nalgebra::Complex<f64>]| v.iter().map(|l| -l.re).fold(f64::INFINITY, f64::min);
     assert!(slowest(&rep_slow.zero_dynamics) < slowest(&rep.zero_dynamics));
 }

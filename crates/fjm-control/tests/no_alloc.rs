@@ -50,7 +50,7 @@ fn controller_steps_do_not_allocate() {
     assert_eq!(n_ref, 0, "reference sampling allocated");
     let x: Vec<f64> = xd.iter().map(|v| v + 0.01).collect();
     for name in ["rafsmc", "rafsmc_paper", "bl_smc", "pd", "composite"] {
-        let mut c = build_controller(&ControllerSpec::default_for(name).unwrap(), &nominal, &[0.0, 0.0]).unwrap();
+        let mut c = build_controller(&ControllerSpec::default_for(name).unwrap(), &nominal, &[0.0, 0.0], Some(1e-4), &[]).unwrap();
         let mut z = vec![0.0; c.n_internal()];
         let mut zdot = z.clone();
         let mut u = vec![0.0; 2];

@@ -74,6 +74,7 @@ pub use integrate::{
     simulate_open_loop, simulate_open_loop_with, AdaptiveOptions, AdaptiveStats, Diverged, DormandPrince, IntegrationError, Rk4, Trajectory,
 };
 pub use linearize::{
-    linearize, linearize_exact, modal_analysis, rk4_stability_step, Eigenvalue, Linearization, LinearizeError, ModalAnalysis, Mode,
+    eigenvalues, linearize, linearize_exact, modal_analysis, rk4_stability_step, Eigenvalue, Linearization, LinearizeError, ModalAnalysis,
+    Mode,
 };
 pub use perturbation::{Perturbation, Scale};

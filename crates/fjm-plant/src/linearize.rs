@@ -276,6 +276,76 @@ pub fn rk4_stability_step(lambda: Eigenvalue) -> f64 {
     lo / m
 }
 
+/// Eigenvalues of a square real matrix (faer's real Schur form), unsorted.
+///
+/// # Errors
+/// [`LinearizeError`] for a non-square or non-finite matrix or a failed iteration.
+pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<nalgebra::Complex<f64>>, LinearizeError> {
+    let (rows, cols) = a.shape();
+    if rows != cols {
+        return Err(LinearizeError::NotSquare { rows, cols });
+    }
+    if let Some(k) = a.iter().position(|v| !v.is_finite()) {
+        return Err(LinearizeError::NonFinite { row: k % rows, col: k / rows });
+    }
+    if rows == 0 {
+        return Ok(Vec::new());
+    }
+    let b = balance(a);
+    let m = faer::Mat::<f64>::from_fn(rows, cols, |i, j| b[(i, j)]);
+    let ev = m.eigenvalues().map_err(|e| LinearizeError::Eigen { message: format!("{e:?}") })?;
+    Ok(ev.iter().map(|c| nalgebra::Complex::new(c.re, c.im)).collect())
+}
+
+/// A diagonal similarity `D⁻¹ A D` (powers of 2, so exact) that makes every row and column of
+/// about the same norm (Parlett and Reinsch; LAPACK's `gebal` without permutations): the
+/// eigenvalues are unchanged, and the QR iteration converges on matrices whose entries span
+/// many orders of magnitude (a 44-DoF tree with light fingers), where it otherwise stalls.
+fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = a.nrows();
+    let mut b = a.clone();
+    let radix = 2.0f64;
+    for _ in 0..100 {
+        let mut converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += b[(j, i)].abs();
+                    r += b[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let (mut cc, mut rr) = (c, r);
+            while cc < rr / radix {
+                cc *= radix;
+                rr /= radix;
+                f *= radix;
+            }
+            while cc >= rr * radix {
+                cc /= radix;
+                rr *= radix;
+                f /= radix;
+            }
+            if (cc + rr) < 0.95 * s {
+                converged = false;
+                for j in 0..n {
+                    b[(i, j)] /= f;
+                    b[(j, i)] *= f;
+                }
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    b
+}
+
 /// Eigenvalues of `a` with faer, modes and the RK4 step rule of the module docs.
 ///
 /// # Errors

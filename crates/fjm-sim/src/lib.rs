@@ -16,7 +16,7 @@
 //! ```no_run
 //! use fjm_sim::{execute, ExecuteOptions, LoadedScenario};
 //! let sc = LoadedScenario::from_path("scenarios/planar2_tracking.toml")?;
-//! let report = execute(&sc, &ExecuteOptions { out_dir: "out/planar2_tracking".into(), plots: Some(false) })?;
+//! let report = execute(&sc, &ExecuteOptions { out_dir: "out/planar2_tracking".into(), plots: Some(false), force: false })?;
 //! println!("link RMS after the transient: {:?}", report.summary.metrics.link_error.rms_after_transient);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -29,6 +29,7 @@ pub mod collision;
 pub mod metrics;
 pub mod output;
 pub mod plot;
+pub mod precheck;
 pub mod report;
 pub mod run;
 pub mod scenario;
@@ -36,6 +37,7 @@ mod spans;
 pub mod sweep;
 
 pub use metrics::{compute as compute_metrics, ErrorStats, Estimate, Metrics, MetricsOptions, Reaching};
+pub use precheck::{check_simulation, precheck, reference_configurations, Precheck};
 pub use report::{evaluate, evaluate_with_collision, execute, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary};
 pub use run::{Clock, Divergence, Record, RunResult, Simulation};
 pub use scenario::{

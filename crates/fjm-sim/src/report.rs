@@ -9,6 +9,7 @@ use crate::collision::CollisionSummary;
 use crate::metrics::{compute, Metrics, MetricsOptions};
 use crate::output::{write_json, write_trajectory};
 use crate::plot::{plot_run, PlotError};
+use crate::precheck::{precheck, Precheck};
 use crate::run::{Clock, Divergence, Record};
 use crate::scenario::{LoadedScenario, Scenario, ScenarioError};
 
@@ -77,6 +78,8 @@ pub struct Summary {
     /// Collision checks (only with a `[collision]` section).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub collision: Option<CollisionSummary>,
+    /// The pre-run sampled-data check (`None` when it could not be formed).
+    pub precheck: Option<Precheck>,
     /// The scenario as read (defaults filled in).
     pub scenario: Scenario,
     /// Files written, relative to the output directory.
@@ -100,6 +103,10 @@ pub enum SimError {
     /// A plot could not be drawn.
     #[error(transparent)]
     Plot(#[from] PlotError),
+    /// The pre-run check refused the design (exit code 2); the line names the mode, the
+    /// joint and a fix.
+    #[error("{}; --force runs it anyway", .0.line())]
+    Precheck(Box<Precheck>),
 }
 
 /// Options of [`execute`].
@@ -109,6 +116,8 @@ pub struct ExecuteOptions {
     pub out_dir: PathBuf,
     /// Override `[output] plots`.
     pub plots: Option<bool>,
+    /// Run even when the pre-run check refuses the design.
+    pub force: bool,
 }
 
 /// A finished run with its outputs.
@@ -217,6 +226,10 @@ fn rel(dir: &Path, p: &Path) -> String {
 /// the results cannot be written.
 pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunReport, SimError> {
     let sc = &loaded.scenario;
+    let pre = precheck(loaded)?;
+    if !pre.passed() && !opts.force {
+        return Err(SimError::Precheck(Box::new(pre)));
+    }
     let Evaluation { record, metrics, divergence, clock, wall_time_s: wall, collision } = evaluate_with_collision(loaded)?;
     let dir = &opts.out_dir;
     std::fs::create_dir_all(dir).map_err(|e| SimError::Io(format!("{}: {e}", dir.display())))?;
@@ -231,6 +244,7 @@ pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunRepo
     let summary = Summary {
         predictions,
         collision,
+        precheck: Some(pre),
         status: if divergence.is_some() { Status::Diverged } else { Status::Ok },
         error: divergence.map(|d| FailureInfo { message: d.to_string(), divergence: d }),
         name: sc.name.clone(),

@@ -791,8 +791,9 @@ impl LoadedScenario {
         let mut xdot_des = vec![0.0; 4 * n];
         reference.sample(0.0, &mut x_des, &mut xdot_des);
         let x0 = initial_state(&sc.initial, &plant, &x_des, &xdot_des)?;
-        let controller = build_controller(&sc.controller, &nominal, &x_des[..n]).map_err(|e| control_error(&e))?;
         let clock = sc.timing.clock()?;
+        let along = crate::precheck::reference_configurations(reference.as_mut(), &clock, n);
+        let controller = build_controller(&sc.controller, &nominal, &x_des[..n], Some(clock.ts), &along).map_err(|e| control_error(&e))?;
         Ok(Simulation { plant, nominal, reference, controller, disturbances, x0, clock })
     }
 }

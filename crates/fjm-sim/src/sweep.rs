@@ -377,14 +377,36 @@ pub struct SweepRow {
 /// run gets `diverged` and its metrics up to the failure.
 ///
 /// # Errors
-/// The first point whose scenario does not validate (nothing runs then).
+/// The first point whose scenario does not validate, or (without `force`) whose design the
+/// pre-run check refuses (nothing runs then).
 pub fn run_points(
     base: &LoadedScenario,
     params: &[SweepParam],
     points: &[SweepPoint],
     quiet: bool,
+    force: bool,
 ) -> Result<Vec<SweepRow>, ScenarioError> {
     let scenarios: Vec<LoadedScenario> = points.iter().map(|p| apply(base, params, p)).collect::<Result<_, _>>()?;
+    if !force {
+        // The pre-run check of every point before any runs (crate::precheck).
+        let refused = points.par_iter().zip(scenarios.par_iter()).find_map_first(|(p, sc)| match crate::precheck::precheck(sc) {
+            Ok(pre) if !pre.passed() => Some(Ok((p.index, pre))),
+            Ok(_) => None,
+            Err(e) => Some(Err(e)),
+        });
+        match refused {
+            Some(Ok((index, pre))) => {
+                return Err(ScenarioError::Invalid {
+                    origin: format!("sweep point {index}"),
+                    key: "controller".into(),
+                    message: format!("{}; --force runs the sweep anyway", pre.line()),
+                    location: None,
+                })
+            }
+            Some(Err(e)) => return Err(e),
+            None => {}
+        }
+    }
     let bar = if quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(points.len() as u64) };
     if let Ok(style) = indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs, eta {eta}") {
         bar.set_style(style.progress_chars("=> "));

@@ -86,7 +86,8 @@ fn the_loop_does_not_allocate_per_step() {
 fn the_loop_with_rafsmc_does_not_allocate_per_step() {
     let build = || {
         let m = planar2();
-        fjm_control::build_controller(&fjm_control::ControllerSpec::default_for("rafsmc").unwrap(), &m, &[0.0, 0.3]).unwrap()
+        fjm_control::build_controller(&fjm_control::ControllerSpec::default_for("rafsmc").unwrap(), &m, &[0.0, 0.3], Some(1e-4), &[])
+            .unwrap()
     };
     let (a, b) = (build(), build());
     assert_eq!(allocations(100, a, 1e-4), allocations(400, b, 1e-4));

@@ -253,7 +253,7 @@ fn a_toml_syntax_error_has_a_line() {
 fn a_short_run_writes_csv_summary_and_plots() {
     let dir = scratch("short-run");
     let l = load(&[("plots = false", "plots = true")], "").unwrap();
-    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: None }).unwrap();
+    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: None, force: false }).unwrap();
     assert_eq!(rep.summary.status, Status::Ok);
     assert_eq!(rep.record.len(), 401, "0.2 s at 2 kHz: samples 0 … 400");
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
@@ -282,7 +282,7 @@ fn a_short_run_writes_csv_summary_and_plots() {
 fn a_diverging_run_writes_its_partial_results() {
     let dir = scratch("diverge");
     let l = load(&[], "[disturbances]\nlink_uncertainty = [{ kind = \"state_norm\", c = -1e9 }, { kind = \"zero\" }]\n").unwrap();
-    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: Some(false) }).unwrap();
+    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false }).unwrap();
     assert_eq!(rep.summary.status, Status::Diverged);
     assert!(!rep.record.is_empty() && rep.record.len() < 401);
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
@@ -305,12 +305,12 @@ fn shards_of_a_sweep_are_the_sweep() {
         mode: SweepMode::Grid,
     };
     let points = plan.points().unwrap();
-    let all = run_points(&base, &plan.params, &points, true).unwrap();
+    let all = run_points(&base, &plan.params, &points, true, false).unwrap();
     let mut parts = Vec::new();
     for i in 0..2 {
         let s = Shard { index: i, count: 2 };
         let pts: Vec<_> = points.iter().filter(|p| s.contains(p.index)).cloned().collect();
-        parts.extend(run_points(&base, &plan.params, &pts, true).unwrap());
+        parts.extend(run_points(&base, &plan.params, &pts, true, false).unwrap());
     }
     parts.sort_by_key(|r| r.index);
     let h = header(&plan.params);
@@ -323,9 +323,9 @@ fn shards_of_a_sweep_are_the_sweep() {
 fn a_sweep_value_that_breaks_the_scenario_is_named_before_anything_runs() {
     let base = load(&[], "").unwrap();
     let plan = SweepPlan { params: vec![SweepParam::parse("controller.gamma=0.5,1.5").unwrap()], mode: SweepMode::Grid };
-    let e = run_points(&base, &plan.params, &plan.points().unwrap(), true).unwrap_err();
+    let e = run_points(&base, &plan.params, &plan.points().unwrap(), true, false).unwrap_err();
     assert_eq!(e.key(), "controller.gamma", "{e}");
     let plan = SweepPlan { params: vec![SweepParam::parse("controller.bogus=1").unwrap()], mode: SweepMode::Grid };
-    let e = run_points(&base, &plan.params, &plan.points().unwrap(), true).unwrap_err();
+    let e = run_points(&base, &plan.params, &plan.points().unwrap(), true, false).unwrap_err();
     assert_eq!(e.key(), "controller.bogus", "{e}");
 }
