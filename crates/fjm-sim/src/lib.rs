@@ -10,6 +10,7 @@
 //! | [`output`] | `trajectory.csv`, `summary.json`, atomic writes |
 //! | [`plot`] | PNG and SVG plots with min/max envelopes |
 //! | [`report`] | one scenario end to end |
+//! | [`controllers`] | the optional `[controllers.<name>]` tables: gains of `fjm compare`'s other controllers |
 //! | [`collision`] | the optional `[collision]` section: self-collision and obstacle checks along a run |
 //! | [`sweep`] | grids and Monte Carlo over dotted scenario paths, shards and merging |
 //!
@@ -26,6 +27,7 @@
 #![warn(missing_docs)]
 
 pub mod collision;
+pub mod controllers;
 pub mod metrics;
 pub mod output;
 pub mod plot;
@@ -35,6 +37,7 @@ pub mod scenario;
 mod spans;
 pub mod sweep;
 
+pub use controllers::{ControllerTables, CONTROLLER_NAMES};
 pub use metrics::{compute as compute_metrics, ErrorStats, Estimate, Metrics, MetricsOptions, Reaching};
 pub use report::{evaluate, evaluate_with_collision, execute, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary};
 pub use run::{Clock, Divergence, Record, RunResult, Simulation};

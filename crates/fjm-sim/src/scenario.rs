@@ -38,6 +38,7 @@ use fjm_plant::{load_drive_file, Channel, Disturbances, DriveHint, FjmModel, Loc
 use serde::{Deserialize, Serialize};
 
 use crate::collision::{CollisionMonitor, CollisionSpec};
+use crate::controllers::ControllerTables;
 use crate::run::{Clock, Simulation};
 use crate::spans::SpanIndex;
 
@@ -77,6 +78,10 @@ pub struct Scenario {
     /// Collision checks along the run (none when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub collision: Option<CollisionSpec>,
+    /// `[controllers.<name>]`: gains of the other controllers of `fjm compare` (ignored by a
+    /// run; [`crate::controllers`]).
+    #[serde(default, skip_serializing_if = "ControllerTables::is_empty")]
+    pub controllers: ControllerTables,
 }
 
 /// `[robot]`: the URDF and the drive side file, relative to the scenario file.
@@ -571,6 +576,7 @@ impl Scenario {
             }
         }
         self.controller.validate().map_err(|e| control_error(&e))?;
+        self.controllers.validate(self.controller.name())?;
         if let Some(c) = &self.collision {
             if c.check_every == 0 {
                 return Err(invalid("collision.check_every", "must be ≥ 1, got 0"));
