@@ -160,6 +160,20 @@ struct Series {
     env: Envelope,
     /// Thin line, no band (references).
     thin: bool,
+    /// Counts for the panel's y range (false for a diverged run among others).
+    ranging: bool,
+    /// The run diverged at this time: drawn up to there and marked with a cross.
+    diverged_at: Option<f64>,
+}
+
+impl Series {
+    fn new(label: impl Into<String>, color: RGBColor, env: Envelope) -> Self {
+        Series { label: label.into(), color, env, thin: false, ranging: true, diverged_at: None }
+    }
+
+    fn reference(env: Envelope) -> Self {
+        Series { thin: true, ..Series::new("reference", REF, env) }
+    }
 }
 
 /// One chart.
@@ -169,6 +183,84 @@ struct Panel {
     y_desc: String,
     log: bool,
     series: Vec<Series>,
+    /// The data range of the y axis (before padding) when not that of the series.
+    y_range: Option<(f64, f64)>,
+}
+
+/// Values beyond this magnitude are absurd (an overflowing run) and never set an axis.
+const ABSURD: f64 = 1e100;
+
+/// The y range of envelopes: over those marked `true` (all if none is), finite values of
+/// magnitude ≤ [`ABSURD`] only; `None` if there are none.
+fn value_range<'a>(envs: impl IntoIterator<Item = (&'a Envelope, bool)> + Clone) -> Option<(f64, f64)> {
+    let any = envs.clone().into_iter().any(|(_, r)| r);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (e, r) in envs {
+        if any && !r {
+            continue;
+        }
+        for &v in e.lo.iter().chain(&e.hi) {
+            if v.is_finite() && v.abs() <= ABSURD {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+    }
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// A y range that leaves out a spike at the start of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct RobustRange {
+    lo: f64,
+    hi: f64,
+    /// The range leaves out values of the start: the farthest one and its time.
+    clipped: Option<(f64, f64)>,
+}
+
+/// The y range of `v(t)` that is not set by the start of the run alone: the hull of the
+/// 0.5 % and 99.5 % quantiles over the run and the full range after its first 1 %. Values
+/// of the start outside it (rarer than 0.5 % of the samples) are clipped, unless the full
+/// range is at most 1.25 times as wide (then it is used as is). The range may be a single
+/// value (an input constant after the spike); the drawing pads it. Non-finite and absurd values
+/// are ignored; `None` without any other.
+fn robust_range(t: &[f64], v: &[f64]) -> Option<RobustRange> {
+    let pts: Vec<(f64, f64)> = t.iter().zip(v).map(|(&t, &v)| (t, v)).filter(|(_, v)| v.is_finite() && v.abs() <= ABSURD).collect();
+    let (t0, t1) = (pts.first()?.0, pts.last()?.0);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &(_, v) in &pts {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    let full = RobustRange { lo, hi, clipped: None };
+    let mut sorted: Vec<f64> = pts.iter().map(|p| p.1).collect();
+    let m = sorted.len();
+    let q = |sorted: &mut Vec<f64>, p: f64| {
+        let k = ((p * (m - 1) as f64).round() as usize).min(m - 1);
+        *sorted.select_nth_unstable_by(k, f64::total_cmp).1
+    };
+    let (mut rlo, mut rhi) = (q(&mut sorted, 0.005), q(&mut sorted, 0.995));
+    let late = t0 + 0.01 * (t1 - t0);
+    for &(_, v) in pts.iter().filter(|p| p.0 >= late) {
+        rlo = rlo.min(v);
+        rhi = rhi.max(v);
+    }
+    if hi - lo <= 1.25 * (rhi - rlo) {
+        return Some(full);
+    }
+    let out = |v: f64| (rlo - v).max(v - rhi);
+    let far = pts.iter().copied().max_by(|a, b| out(a.1).total_cmp(&out(b.1))).map(|(t, v)| (v, t));
+    Some(RobustRange { lo: rlo, hi: rhi, clipped: far })
+}
+
+/// A short decimal for titles and legends.
+fn short(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e4).contains(&a) {
+        format!("{v:.3e}")
+    } else {
+        format!("{}", (v * 1e4).round() / 1e4)
+    }
 }
 
 const PALETTE: [RGBColor; 8] = [
@@ -208,17 +300,8 @@ where
     let t_min = panels.iter().flat_map(|p| p.series.iter()).filter_map(|s| s.env.t.first().copied()).fold(t_max, f64::min);
     let t_range = if t_max > t_min { t_min..t_max } else { t_min..t_min + 1.0 };
     for (area, panel) in areas.iter().zip(panels) {
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for s in &panel.series {
-            for (&l, &h) in s.env.lo.iter().zip(&s.env.hi) {
-                lo = lo.min(l);
-                hi = hi.max(h);
-            }
-        }
-        if !(lo.is_finite() && hi.is_finite()) {
-            lo = 0.0;
-            hi = 1.0;
-        }
+        let (mut lo, mut hi) =
+            panel.y_range.or_else(|| value_range(panel.series.iter().map(|s| (&s.env, s.ranging)))).unwrap_or((0.0, 1.0));
         if panel.log {
             lo = lo.floor();
             hi = hi.ceil();
@@ -229,6 +312,9 @@ where
             let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * hi.abs().max(1e-12) };
             lo -= pad;
             hi += pad;
+        }
+        if !(lo < hi) {
+            hi = lo + 1.0;
         }
         let mut builder = ChartBuilder::on(area);
         builder.margin(8).margin_right(20);
@@ -282,7 +368,8 @@ where
             }
         }
         for s in &panel.series {
-            let env = &s.env;
+            // Values beyond the axis (a diverged run, a clipped start) are drawn at its edge.
+            let env = &s.env.map(|v| v.clamp(lo, hi));
             if !s.thin && env.has_band() {
                 let mut poly: Vec<(f64, f64)> = env.t.iter().copied().zip(env.hi.iter().copied()).collect();
                 poly.extend(env.t.iter().copied().zip(env.lo.iter().copied()).rev());
@@ -293,6 +380,10 @@ where
             let line = chart.draw_series(LineSeries::new(env.t.iter().copied().zip(env.mid.iter().copied()), style)).map_err(pe(path))?;
             if text {
                 line.label(s.label.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            }
+            if let (Some(td), Some(&last)) = (s.diverged_at, env.mid.last()) {
+                let at = (td.clamp(t_range.start, t_range.end), last);
+                chart.draw_series(std::iter::once(Cross::new(at, 7, color.stroke_width(3)))).map_err(pe(path))?;
             }
         }
         if text && panel.series.iter().any(|s| !s.label.is_empty()) {
@@ -327,6 +418,31 @@ fn write_figure(dir: &Path, stem: &str, title: &str, panels: &[Panel], files: &m
     }
     files.push(png);
     files.push(svg);
+    Ok(())
+}
+
+/// At most this many joints per figure of per-joint panels (`links`, `motors`, `input`).
+pub const MAX_JOINTS_PER_FIGURE: usize = 8;
+
+/// The joints of each per-joint figure: one group up to [`MAX_JOINTS_PER_FIGURE`] joints,
+/// else ⌈n / max⌉ groups of nearly equal size.
+fn joint_groups(n: usize) -> Vec<std::ops::Range<usize>> {
+    let k = n.div_ceil(MAX_JOINTS_PER_FIGURE).max(1);
+    (0..k).map(|g| g * n / k..(g + 1) * n / k).collect()
+}
+
+/// Per-joint panels as one figure `stem` (up to [`MAX_JOINTS_PER_FIGURE`] joints) or several,
+/// `stem_1`, `stem_2`, … (titled with their joints).
+fn write_per_joint(dir: &Path, stem: &str, title: &str, panels: &[Panel], files: &mut Vec<PathBuf>) -> Result<(), PlotError> {
+    let groups = joint_groups(panels.len());
+    if groups.len() == 1 {
+        return write_figure(dir, stem, title, panels, files);
+    }
+    let n = panels.len();
+    for (g, r) in groups.iter().enumerate() {
+        let t = format!("{title}, joints {}–{} of {n}", r.start + 1, r.end);
+        write_figure(dir, &format!("{stem}_{}", g + 1), &t, &panels[r.clone()], files)?;
+    }
     Ok(())
 }
 
@@ -367,7 +483,10 @@ fn log_floor(vals: &[&[f64]]) -> f64 {
 }
 
 /// Draws the plots of one run into `dir` (`links`, `motors`, `sliding`, `adaptive`, `input`,
-/// `errors`, each `.png` and `.svg`); returns the files written.
+/// `errors`, each `.png` and `.svg`); returns the files written. The per-joint figures
+/// (`links`, `motors`, `input`) hold at most [`MAX_JOINTS_PER_FIGURE`] joints: with more, they
+/// are `links_1`, `links_2`, …. An input panel's y range leaves out a spike at the start
+/// (see `robust_range`) and says so in its title.
 ///
 /// # Errors
 /// [`PlotError`] naming the file.
@@ -385,24 +504,26 @@ pub fn plot_run(dir: &Path, rec: &Record, title: &str) -> Result<Vec<PathBuf>, P
             y_desc: "q [rad]".into(),
             log: false,
             series: vec![
-                Series { label: format!("q_{}", joint(i)), color: PALETTE[0], env: env(rec, |k| rec.x[k * nx + i]), thin: false },
-                Series { label: "reference".into(), color: REF, env: env(rec, |k| rec.x_des[k * nx + i]), thin: true },
+                Series::new(format!("q_{}", joint(i)), PALETTE[0], env(rec, |k| rec.x[k * nx + i])),
+                Series::reference(env(rec, |k| rec.x_des[k * nx + i])),
             ],
+            y_range: None,
         })
         .collect();
-    write_figure(dir, "links", &format!("{title}: link angles"), &links, &mut files)?;
+    write_per_joint(dir, "links", &format!("{title}: link angles"), &links, &mut files)?;
     let motors: Vec<Panel> = (0..n)
         .map(|i| Panel {
             title: format!("motor angle {} (motor side, r = {})", joint(i), rec.reduction[i]),
             y_desc: "θm [rad]".into(),
             log: false,
             series: vec![
-                Series { label: format!("thm_{}", joint(i)), color: PALETTE[1], env: env(rec, |k| rec.x[k * nx + n + i]), thin: false },
-                Series { label: "reference".into(), color: REF, env: env(rec, |k| rec.x_des[k * nx + n + i]), thin: true },
+                Series::new(format!("thm_{}", joint(i)), PALETTE[1], env(rec, |k| rec.x[k * nx + n + i])),
+                Series::reference(env(rec, |k| rec.x_des[k * nx + n + i])),
             ],
+            y_range: None,
         })
         .collect();
-    write_figure(dir, "motors", &format!("{title}: motor angles"), &motors, &mut files)?;
+    write_per_joint(dir, "motors", &format!("{title}: motor angles"), &motors, &mut files)?;
     let sl = rec.sliding_indices();
     if !sl.is_empty() {
         let m = rec.diagnostic_names.len();
@@ -413,13 +534,9 @@ pub fn plot_run(dir: &Path, rec: &Record, title: &str) -> Result<Vec<PathBuf>, P
             series: sl
                 .iter()
                 .enumerate()
-                .map(|(c, &j)| Series {
-                    label: rec.diagnostic_names[j].clone(),
-                    color: PALETTE[c % PALETTE.len()],
-                    env: env(rec, |k| rec.diag[k * m + j]),
-                    thin: false,
-                })
+                .map(|(c, &j)| Series::new(rec.diagnostic_names[j].clone(), PALETTE[c % PALETTE.len()], env(rec, |k| rec.diag[k * m + j])))
                 .collect(),
+            y_range: None,
         };
         write_figure(dir, "sliding", &format!("{title}: sliding variables"), &[panel], &mut files)?;
     }
@@ -439,25 +556,29 @@ pub fn plot_run(dir: &Path, rec: &Record, title: &str) -> Result<Vec<PathBuf>, P
             series: est
                 .iter()
                 .enumerate()
-                .map(|(c, &j)| Series {
-                    label: rec.internal_names[j].clone(),
-                    color: PALETTE[(c + 2) % PALETTE.len()],
-                    env: env(rec, |k| rec.z[k * nz + j]),
-                    thin: false,
+                .map(|(c, &j)| {
+                    Series::new(rec.internal_names[j].clone(), PALETTE[(c + 2) % PALETTE.len()], env(rec, |k| rec.z[k * nz + j]))
                 })
                 .collect(),
+            y_range: None,
         };
         write_figure(dir, "adaptive", &format!("{title}: adaptive estimates"), &[panel], &mut files)?;
     }
     let inputs: Vec<Panel> = (0..n)
-        .map(|i| Panel {
-            title: format!("input {}", joint(i)),
-            y_desc: format!("U [{}]", rec.input_units.get(i).map_or("", String::as_str)),
-            log: false,
-            series: vec![Series { label: format!("u_{}", joint(i)), color: PALETTE[3], env: env(rec, |k| rec.u[k * n + i]), thin: false }],
+        .map(|i| {
+            let u = column(rec, |k| rec.u[k * n + i]);
+            let range = robust_range(&rec.t, &u);
+            let clip = range.and_then(|r| r.clipped).map(|(v, t)| format!(" (start clipped: {} at t = {} s)", short(v), short(t)));
+            Panel {
+                title: format!("input {}{}", joint(i), clip.unwrap_or_default()),
+                y_desc: format!("U [{}]", rec.input_units.get(i).map_or("", String::as_str)),
+                log: false,
+                series: vec![Series::new(format!("u_{}", joint(i)), PALETTE[3], Envelope::new(&rec.t, &u, MAX_BUCKETS))],
+                y_range: range.map(|r| (r.lo, r.hi)),
+            }
         })
         .collect();
-    write_figure(dir, "input", &format!("{title}: control input (min/max envelope)"), &inputs, &mut files)?;
+    write_per_joint(dir, "input", &format!("{title}: control input (min/max envelope)"), &inputs, &mut files)?;
     let [eq, et, ed] = error_norms(rec);
     let floor = log_floor(&[&eq, &et, &ed]);
     let lg = log10_floor(floor);
@@ -466,41 +587,56 @@ pub fn plot_run(dir: &Path, rec: &Record, title: &str) -> Result<Vec<PathBuf>, P
         y_desc: "error [rad], log10".into(),
         log: true,
         series: vec![
-            Series {
-                label: "‖q − q_d‖".into(), color: PALETTE[0], env: Envelope::new(&rec.t, &eq, MAX_BUCKETS).map(&lg), thin: false
-            },
-            Series {
-                label: "‖r(θm − θm_d)‖".into(),
-                color: PALETTE[1],
-                env: Envelope::new(&rec.t, &et, MAX_BUCKETS).map(&lg),
-                thin: false,
-            },
-            Series {
-                label: "deflection error".into(),
-                color: PALETTE[2],
-                env: Envelope::new(&rec.t, &ed, MAX_BUCKETS).map(&lg),
-                thin: false,
-            },
+            Series::new("‖q − q_d‖", PALETTE[0], Envelope::new(&rec.t, &eq, MAX_BUCKETS).map(&lg)),
+            Series::new("‖r(θm − θm_d)‖", PALETTE[1], Envelope::new(&rec.t, &et, MAX_BUCKETS).map(&lg)),
+            Series::new("deflection error", PALETTE[2], Envelope::new(&rec.t, &ed, MAX_BUCKETS).map(&lg)),
         ],
+        y_range: None,
     };
     write_figure(dir, "errors", &format!("{title}: error norms"), &[panel], &mut files)?;
     Ok(files)
 }
 
+/// One run of [`plot_compare`].
+#[derive(Clone, Copy, Debug)]
+pub struct CompareRun<'a> {
+    /// Legend label (the controller name).
+    pub label: &'a str,
+    /// Its samples (up to the divergence when it diverged).
+    pub record: &'a Record,
+    /// When it diverged ([`crate::Divergence::time`]), if it did.
+    pub diverged_at: Option<f64>,
+}
+
 /// Overlays of several runs (`compare_errors`, `compare_input`): the link and deflection
 /// error norms on a log scale, and ‖U‖₂; returns the files written.
 ///
+/// A diverged run is drawn up to its divergence, marked with a cross there and labelled
+/// "(diverged at t = …)"; the axes are set by the runs that did not diverge (by all if every
+/// run diverged), values beyond them are drawn at the edge. Non-finite values are skipped,
+/// absurd ones (beyond 1e100) never set an axis. The input axis leaves out a spike at the
+/// start, as in [`plot_run`].
+///
 /// # Errors
 /// [`PlotError`] naming the file.
-pub fn plot_compare(dir: &Path, runs: &[(&str, &Record)], title: &str) -> Result<Vec<PathBuf>, PlotError> {
+pub fn plot_compare(dir: &Path, runs: &[CompareRun<'_>], title: &str) -> Result<Vec<PathBuf>, PlotError> {
     let mut files = Vec::new();
-    let runs: Vec<&(&str, &Record)> = runs.iter().filter(|(_, r)| !r.is_empty()).collect();
+    let runs: Vec<&CompareRun> = runs.iter().filter(|r| !r.record.is_empty()).collect();
     if runs.is_empty() {
         return Ok(files);
     }
-    let norms: Vec<[Vec<f64>; 3]> = runs.iter().map(|(_, r)| error_norms(r)).collect();
-    let all: Vec<&[f64]> = norms.iter().flat_map(|a| [a[0].as_slice(), a[2].as_slice()]).collect();
-    let lg = log10_floor(log_floor(&all));
+    let all_diverged = runs.iter().all(|r| r.diverged_at.is_some());
+    let ranging = |r: &CompareRun| all_diverged || r.diverged_at.is_none();
+    let label = |r: &CompareRun| match r.diverged_at {
+        Some(t) => format!("{} (diverged at t = {} s)", r.label, short(t)),
+        None => r.label.to_string(),
+    };
+    let norms: Vec<[Vec<f64>; 3]> = runs.iter().map(|r| error_norms(r.record)).collect();
+    let finite = |v: &[f64]| v.iter().map(|&x| if x.abs() <= ABSURD { x } else { f64::NAN }).collect::<Vec<f64>>();
+    let norms: Vec<[Vec<f64>; 3]> = norms.iter().map(|[a, b, c]| [finite(a), finite(b), finite(c)]).collect();
+    let floor_of: Vec<&[f64]> =
+        runs.iter().zip(&norms).filter(|(r, _)| ranging(r)).flat_map(|(_, a)| [a[0].as_slice(), a[2].as_slice()]).collect();
+    let lg = log10_floor(log_floor(&floor_of));
     let mk = |which: usize, name: &str| Panel {
         title: name.into(),
         y_desc: "[rad], log10".into(),
@@ -509,13 +645,13 @@ pub fn plot_compare(dir: &Path, runs: &[(&str, &Record)], title: &str) -> Result
             .iter()
             .zip(&norms)
             .enumerate()
-            .map(|(c, ((label, rec), nm))| Series {
-                label: label.to_string(),
-                color: PALETTE[c % PALETTE.len()],
-                env: Envelope::new(&rec.t, &nm[which], MAX_BUCKETS).map(&lg),
-                thin: false,
+            .map(|(c, (r, nm))| Series {
+                ranging: ranging(r),
+                diverged_at: r.diverged_at,
+                ..Series::new(label(r), PALETTE[c % PALETTE.len()], Envelope::new(&r.record.t, &nm[which], MAX_BUCKETS).map(&lg))
             })
             .collect(),
+        y_range: None,
     };
     write_figure(
         dir,
@@ -524,24 +660,34 @@ pub fn plot_compare(dir: &Path, runs: &[(&str, &Record)], title: &str) -> Result
         &[mk(0, "link error ‖q − q_d‖"), mk(2, "deflection error")],
         &mut files,
     )?;
+    let mut y_range: Option<(f64, f64)> = None;
+    let series: Vec<Series> = runs
+        .iter()
+        .enumerate()
+        .map(|(c, r)| {
+            let rec = r.record;
+            let n = rec.n();
+            let v: Vec<f64> = (0..rec.len()).map(|k| rec.u[k * n..(k + 1) * n].iter().map(|a| a * a).sum::<f64>().sqrt()).collect();
+            if ranging(r) {
+                if let Some(rr) = robust_range(&rec.t, &v) {
+                    y_range = Some(y_range.map_or((rr.lo, rr.hi), |(lo, hi)| (lo.min(rr.lo), hi.max(rr.hi))));
+                }
+            }
+            Series {
+                ranging: ranging(r),
+                diverged_at: r.diverged_at,
+                ..Series::new(label(r), PALETTE[c % PALETTE.len()], Envelope::new(&rec.t, &v, MAX_BUCKETS))
+            }
+        })
+        .collect();
+    let full = value_range(series.iter().map(|s| (&s.env, s.ranging)));
+    let clipped = matches!((full, y_range), (Some((a, b)), Some((lo, hi))) if a < lo || b > hi);
     let input = Panel {
-        title: "‖U‖₂".into(),
+        title: if clipped { "‖U‖₂ (start clipped)".into() } else { "‖U‖₂".into() },
         y_desc: "‖U‖".into(),
         log: false,
-        series: runs
-            .iter()
-            .enumerate()
-            .map(|(c, (label, rec))| {
-                let n = rec.n();
-                let v: Vec<f64> = (0..rec.len()).map(|k| rec.u[k * n..(k + 1) * n].iter().map(|a| a * a).sum::<f64>().sqrt()).collect();
-                Series {
-                    label: label.to_string(),
-                    color: PALETTE[c % PALETTE.len()],
-                    env: Envelope::new(&rec.t, &v, MAX_BUCKETS),
-                    thin: false,
-                }
-            })
-            .collect(),
+        series,
+        y_range,
     };
     write_figure(dir, "compare_input", &format!("{title}: input norm (min/max envelope)"), &[input], &mut files)?;
     Ok(files)
@@ -562,5 +708,148 @@ mod tests {
         let few = Envelope::new(&t[..50], &v[..50], 100);
         assert_eq!((few.per_bucket, few.t.len()), (1, 50));
         assert!(!few.has_band());
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("fjm-plot-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// A record of n joints and `len` samples at 1 kHz: q = sin t, θm = 0, references 0,
+    /// u = `u(k)` on every joint, errors scaled by `grow(k)`.
+    fn record(n: usize, len: usize, u: impl Fn(usize) -> f64, grow: impl Fn(usize) -> f64) -> Record {
+        let mut r = Record {
+            controller: "test".into(),
+            joint_names: (0..n).map(|i| format!("j{i}")).collect(),
+            reduction: vec![1.0; n],
+            input_limits: vec![f64::INFINITY; n],
+            input_units: vec!["N·m".into(); n],
+            ..Record::default()
+        };
+        for k in 0..len {
+            let t = k as f64 * 1e-3;
+            r.t.push(t);
+            for c in 0..4 * n {
+                r.x.push(if c < n { grow(k) * (1.0 + t.sin()) } else { 0.0 });
+                r.x_des.push(0.0);
+            }
+            r.u.extend(std::iter::repeat_n(u(k), n));
+        }
+        r
+    }
+
+    /// Width and height of a PNG (its IHDR chunk).
+    fn png_size(p: &Path) -> (u32, u32) {
+        let b = std::fs::read(p).unwrap();
+        let be = |o: usize| u32::from_be_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
+        (be(16), be(20))
+    }
+
+    #[test]
+    fn the_axis_range_comes_from_the_runs_that_did_not_diverge() {
+        let t: Vec<f64> = (0..100).map(|k| k as f64).collect();
+        let ok = Envelope::new(&t, &t.iter().map(|x| x.sin()).collect::<Vec<_>>(), 50);
+        let blown = Envelope::new(&t, &t.iter().map(|x| 10f64.powf(*x * 0.6)).collect::<Vec<_>>(), 50);
+        let (lo, hi) = value_range([(&ok, true), (&blown, false)]).unwrap();
+        assert!(lo >= -1.0 && hi <= 1.0 && hi > 0.9, "{lo} {hi}");
+        // All diverged: from all, but absurd values (> 1e100) never set it.
+        let (lo, hi) = value_range([(&ok, false), (&blown, false)]).unwrap();
+        assert!(lo >= -1.0 && hi > 1e50 && hi <= ABSURD, "{lo} {hi}");
+        // Non-finite values are skipped; nothing finite: no range.
+        let nan = Envelope {
+            t: vec![0.0, 1.0],
+            lo: vec![f64::NAN, f64::NEG_INFINITY],
+            hi: vec![f64::INFINITY, 1e300],
+            mid: vec![0.0; 2],
+            per_bucket: 1,
+        };
+        assert_eq!(value_range([(&nan, true)]), None);
+        assert_eq!(value_range([(&nan, true), (&ok, false)]), None, "only the ranging series count");
+    }
+
+    #[test]
+    fn the_input_range_ignores_a_spike_at_the_start() {
+        let t: Vec<f64> = (0..10_000).map(|k| k as f64 * 1e-3).collect();
+        let mut u: Vec<f64> = t.iter().map(|x| (3.0 * x).sin()).collect();
+        u[0] = 500.0;
+        u[1] = -80.0;
+        let r = robust_range(&t, &u).unwrap();
+        assert!(r.lo >= -1.0 && r.hi <= 1.0 && r.hi > 0.99, "{r:?}");
+        assert_eq!(r.clipped, Some((500.0, 0.0)));
+        // Without a spike, or with one inside the range: the full range, nothing clipped.
+        u[0] = 0.0;
+        u[1] = 0.5;
+        let r = robust_range(&t, &u).unwrap();
+        assert_eq!((r.clipped, r.hi), (None, u.iter().cloned().fold(f64::MIN, f64::max)));
+        // A late extreme (chattering, saturation) is never clipped.
+        u[9000] = 40.0;
+        assert_eq!(robust_range(&t, &u).unwrap().hi, 40.0);
+        // Non-finite and absurd values are ignored.
+        u[5] = f64::NAN;
+        u[6] = 1e200;
+        assert_eq!(robust_range(&t, &u).unwrap().hi, 40.0);
+        assert_eq!(robust_range(&t[..2], &[f64::NAN, f64::INFINITY]), None);
+        // Constant after the spike: the range is that constant (the drawing pads it).
+        let mut c = vec![2.0; 1000];
+        c[0] = -300.0;
+        let r = robust_range(&t[..1000], &c).unwrap();
+        assert_eq!((r.lo, r.hi, r.clipped), (2.0, 2.0, Some((-300.0, 0.0))));
+    }
+
+    #[test]
+    fn many_joints_are_split_into_figures_of_bounded_height() {
+        assert_eq!(joint_groups(2), vec![0..2]);
+        assert_eq!(joint_groups(8), vec![0..8]);
+        assert_eq!(joint_groups(20), vec![0..6, 6..13, 13..20]);
+        assert_eq!(joint_groups(44).len(), 6);
+        assert!(joint_groups(44).iter().all(|g| g.len() <= MAX_JOINTS_PER_FIGURE));
+        let dir = scratch("many");
+        let rec = record(20, 200, |k| if k == 0 { 1e3 } else { 1.0 }, |_| 1.0);
+        let files = plot_run(&dir, &rec, "many").unwrap();
+        for stem in ["links", "motors", "input"] {
+            assert!(!dir.join(format!("{stem}.png")).exists(), "{stem}");
+            for g in 1..=3 {
+                let p = dir.join(format!("{stem}_{g}.png"));
+                assert!(files.contains(&p) && dir.join(format!("{stem}_{g}.svg")).is_file(), "{}", p.display());
+                let (w, h) = png_size(&p);
+                assert!(w == 1100 && h <= 260 * MAX_JOINTS_PER_FIGURE as u32 + 40, "{stem}_{g}: {w}×{h}");
+            }
+            assert!(!dir.join(format!("{stem}_4.png")).exists());
+        }
+        // Few joints keep the single file names.
+        let few = scratch("few");
+        plot_run(&few, &record(2, 50, |_| 1.0, |_| 1.0), "few").unwrap();
+        for f in ["links", "motors", "input", "errors"] {
+            assert!(few.join(format!("{f}.png")).is_file() && few.join(format!("{f}.svg")).is_file(), "{f}");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+        std::fs::remove_dir_all(&few).ok();
+    }
+
+    #[test]
+    fn a_diverged_run_does_not_break_the_compare_plots() {
+        let dir = scratch("diverged");
+        let good = record(2, 300, |k| (k as f64 * 0.01).sin(), |k| 1e-3 / (1.0 + k as f64));
+        // Grows to 1e56 and beyond, with an infinite and a NaN sample at the end.
+        let mut bad = record(2, 120, |k| 10f64.powf(k as f64 * 0.5), |k| 10f64.powf(k as f64 * 0.5));
+        let last = bad.x.len() - 8;
+        bad.x[last] = f64::INFINITY;
+        *bad.u.last_mut().unwrap() = f64::NAN;
+        let runs = [
+            CompareRun { label: "good", record: &good, diverged_at: None },
+            CompareRun { label: "bad", record: &bad, diverged_at: Some(0.12) },
+        ];
+        let files = plot_compare(&dir, &runs, "cmp").unwrap();
+        for f in ["compare_errors.png", "compare_errors.svg", "compare_input.png", "compare_input.svg"] {
+            assert!(files.contains(&dir.join(f)) && dir.join(f).metadata().unwrap().len() > 1000, "{f}");
+        }
+        // Every run diverged: still drawn.
+        let runs = [CompareRun { label: "bad", record: &bad, diverged_at: Some(0.12) }];
+        let all = dir.join("all");
+        std::fs::create_dir_all(&all).unwrap();
+        assert_eq!(plot_compare(&all, &runs, "cmp").unwrap().len(), 4);
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
