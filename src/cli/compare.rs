@@ -1,9 +1,19 @@
 //! `fjm compare SCENARIO.toml --controllers rafsmc,bl_smc,pd,composite [--out DIR]`: the same
-//! scenario with several controllers (each with its default gains,
-//! `ControllerSpec::default_for`), one table, overlaid plots.
+//! scenario with several controllers, one table, overlaid plots.
+//!
+//! Gains, per controller name:
+//! - the scenario's own `[controller]` for the name equal to its kind (`kind = "pd"` → `pd`;
+//!   a `rafsmc` scenario gives `rafsmc`, not the preset `rafsmc_paper`),
+//! - else the scenario's `[controllers.<name>]` table (`fjm_sim::controllers`),
+//! - else the defaults of that name (`ControllerSpec::default_for`; `rafsmc_paper` is the
+//!   paper's choices).
+//!
+//! The table, `compare.csv` and `compare.json` say which (`gains`: `scenario`,
+//! `[controllers.<name>]`, `defaults`). A name given twice or unknown is bad input.
 //!
 //! Writes `DIR/<controller>/` (trajectory.csv, summary.json) per controller, and in `DIR`
-//! `compare.csv`, `compare.json` and `compare_errors.{png,svg}`, `compare_input.{png,svg}`.
+//! `compare.csv`, `compare.json` and `compare_errors.{png,svg}`, `compare_input.{png,svg}`
+//! (a diverged run is drawn up to its divergence and marked; the axes are set by the others).
 //! Exit 1 if any run diverged (all runs still complete and are written), 2 for bad input.
 
 use std::fmt::Write as _;
@@ -12,8 +22,8 @@ use std::path::PathBuf;
 use clap::Args;
 use fjm_control::ControllerSpec;
 use fjm_sim::output::{atomic_write, csv_field, fmt_f64, write_json};
-use fjm_sim::plot::plot_compare;
-use fjm_sim::{execute, ExecuteOptions, RunReport, Status};
+use fjm_sim::plot::{plot_compare, CompareRun};
+use fjm_sim::{execute, ControllerTables, ExecuteOptions, RunReport, Scenario, Status, CONTROLLER_NAMES};
 
 use super::run::{load, sim_error};
 use super::CliError;
@@ -21,7 +31,8 @@ use super::CliError;
 /// Arguments of `fjm compare`.
 #[derive(Args, Debug, Clone)]
 pub struct CompareArgs {
-    /// Scenario file; its `[controller]` is replaced by each controller in turn.
+    /// Scenario file; its `[controller]` gives the gains of its kind, `[controllers.<name>]`
+    /// those of the others, defaults the rest.
     pub scenario: PathBuf,
     /// Comma-separated controller names (rafsmc, rafsmc_paper, bl_smc, pd, composite).
     #[arg(long, default_value = "rafsmc,bl_smc,pd,composite")]
@@ -46,7 +57,7 @@ fn num(v: Option<f64>) -> String {
     }
 }
 
-const COLUMNS: [&str; 10] = [
+const COLUMNS: [&str; 11] = [
     "controller",
     "status",
     "link_rms_after_transient",
@@ -57,6 +68,7 @@ const COLUMNS: [&str; 10] = [
     "chattering_index",
     "reaching_time",
     "settling_time",
+    "gains",
 ];
 
 fn row(r: &RunReport) -> Vec<Option<f64>> {
@@ -73,6 +85,19 @@ fn row(r: &RunReport) -> Vec<Option<f64>> {
     ]
 }
 
+/// The gains of controller `name` for scenario `sc` and where they come from (`scenario`,
+/// `[controllers.<name>]`, `defaults`); `None` for an unknown name.
+pub fn gains_for(sc: &Scenario, name: &str) -> Option<(ControllerSpec, String)> {
+    let preset = ControllerSpec::default_for(name)?;
+    Some(if name == sc.controller.name() {
+        (sc.controller.clone(), "scenario".to_string())
+    } else if let Some(spec) = sc.controllers.get(name) {
+        (spec.clone(), format!("[controllers.{name}]"))
+    } else {
+        (preset, "defaults".to_string())
+    })
+}
+
 /// Runs `fjm compare`.
 pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     let base = load(Some(&args.scenario))?;
@@ -81,24 +106,28 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         return Err(CliError::input("--controllers: no controller named"));
     }
     let mut specs = Vec::new();
-    for n in &names {
-        let spec = ControllerSpec::default_for(n).ok_or_else(|| {
-            CliError::input(format!("--controllers: unknown controller `{n}` (known: rafsmc, rafsmc_paper, bl_smc, pd, composite)"))
-        })?;
-        specs.push((n.to_string(), spec));
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(CliError::input(format!("--controllers: `{n}` is named twice (each controller runs once)")));
+        }
+        let (spec, gains) = gains_for(&base.scenario, n)
+            .ok_or_else(|| CliError::input(format!("--controllers: unknown controller `{n}` (known: {})", CONTROLLER_NAMES.join(", "))))?;
+        specs.push((n.to_string(), spec, gains));
     }
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-compare", base.scenario.name)));
     let mut reports = Vec::new();
-    for (name, spec) in specs {
+    for (name, spec, gains) in specs {
         let mut sc = base.scenario.clone();
         sc.controller = spec;
+        // The run's summary.json echoes a scenario that reproduces it with `fjm run`.
+        sc.controllers = ControllerTables::default();
         let loaded = base.with_scenario(sc);
         let report = execute(&loaded, &ExecuteOptions { out_dir: dir.join(&name), plots: Some(false) }).map_err(|e| {
             let mut c = sim_error(e);
             c.message = format!("controller `{name}`: {}", c.message);
             c
         })?;
-        reports.push((name, report));
+        reports.push((name, report, gains));
     }
     // Table, CSV, JSON.
     let mut csv = COLUMNS.join(",");
@@ -113,32 +142,40 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     );
     let _ = writeln!(
         table,
-        "  {:<13} {:>9} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>9} {:>9}",
-        "controller", "status", "link RMS", "link max", "defl RMS", "input RMS", "input peak", "chatter", "reach", "settle"
+        "  {:<13} {:>9} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>9} {:>9}  {}",
+        "controller", "status", "link RMS", "link max", "defl RMS", "input RMS", "input peak", "chatter", "reach", "settle", "gains"
     );
     let mut json = Vec::new();
-    for (name, r) in &reports {
+    for (name, r, gains) in &reports {
         let status = if r.summary.status == Status::Ok { "ok" } else { "diverged" };
         let vals = row(r);
         let _ = write!(table, "  {:<13} {:>9}", name, status);
         for v in &vals {
             let _ = write!(table, " {:>11}", num(*v));
         }
-        table.push('\n');
+        let _ = writeln!(table, "  {gains}");
         let mut fields = vec![csv_field(name), status.to_string()];
         fields.extend(vals.iter().map(|v| v.map(fmt_f64).unwrap_or_default()));
+        fields.push(csv_field(gains));
         csv.push_str(&fields.join(","));
         csv.push('\n');
-        json.push(serde_json::json!({ "controller": name, "status": status, "error": r.summary.error.as_ref().map(|e| e.message.clone()), "metrics": r.summary.metrics, "dir": name }));
+        json.push(serde_json::json!({ "controller": name, "status": status, "error": r.summary.error.as_ref().map(|e| e.message.clone()), "metrics": r.summary.metrics, "dir": name, "gains": gains }));
     }
     let io = |e: std::io::Error| CliError::failed(format!("cannot write results: {e}"));
     atomic_write(&dir.join("compare.csv"), csv.as_bytes()).map_err(io)?;
     write_json(&dir.join("compare.json"), &serde_json::json!({ "scenario": base.scenario.name, "runs": json })).map_err(io)?;
     if !args.no_plots && base.scenario.output.plots {
-        let runs: Vec<(&str, &fjm_sim::Record)> = reports.iter().map(|(n, r)| (n.as_str(), &r.record)).collect();
+        let runs: Vec<CompareRun> = reports
+            .iter()
+            .map(|(n, r, _)| CompareRun {
+                label: n.as_str(),
+                record: &r.record,
+                diverged_at: r.summary.error.as_ref().map(|e| e.divergence.time()),
+            })
+            .collect();
         plot_compare(&dir, &runs, &base.scenario.name).map_err(|e| CliError::failed(e.to_string()))?;
     }
-    let diverged: Vec<&str> = reports.iter().filter(|(_, r)| r.summary.status != Status::Ok).map(|(n, _)| n.as_str()).collect();
+    let diverged: Vec<&str> = reports.iter().filter(|(_, r, _)| r.summary.status != Status::Ok).map(|(n, _, _)| n.as_str()).collect();
     if !args.quiet || !diverged.is_empty() {
         print!("{table}");
         println!("  results in {}", dir.display());
