@@ -289,3 +289,79 @@ fn no_subcommand_runs_the_embedded_default() {
     assert!(dir.join("out/planar2_tracking/errors.png").is_file());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Link RMS (whole run) of controller `name` in `compare.json`, and its gains source.
+fn compare_row(dir: &Path, name: &str) -> (f64, String) {
+    let j = json(&dir.join("compare.json"));
+    let run = j["runs"].as_array().unwrap().iter().find(|r| r["controller"] == name).unwrap_or_else(|| panic!("no {name}: {j}"));
+    (run["metrics"]["link_error"]["rms"].as_f64().unwrap(), run["gains"].as_str().unwrap().to_string())
+}
+
+#[test]
+fn compare_uses_the_scenarios_controller_and_its_controllers_tables() {
+    let dir = scratch("compare-gains");
+    let args = |sc: &Path, out: &str| -> Vec<String> {
+        ["compare", sc.to_str().unwrap(), "--controllers", "pd,bl_smc,rafsmc", "--out", out, "--quiet"].map(String::from).to_vec()
+    };
+    let run = |sc: &Path, out: &str| {
+        let a = args(sc, out);
+        let o = fjm_in(&dir, &a.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        dir.join(out)
+    };
+    // Defaults for all but the scenario's own rafsmc.
+    let plain = scenario(&dir, "plain.toml", &[], "");
+    let d0 = run(&plain, "plain");
+    let (pd0, g) = compare_row(&d0, "pd");
+    assert_eq!(g, "defaults");
+    assert_eq!(compare_row(&d0, "rafsmc").1, "scenario");
+    // The scenario's [controller] is a pd with a slower loop: compare's pd uses it.
+    let slow = scenario(&dir, "slow.toml", &[("kind = \"rafsmc\"", "kind = \"pd\"\nbandwidth_factor = 0.1")], "");
+    let d1 = run(&slow, "slow");
+    let (pd1, g) = compare_row(&d1, "pd");
+    assert_eq!(g, "scenario");
+    assert!((pd1 - pd0).abs() > 1e-3 * pd0, "pd with bandwidth_factor 0.1: {pd1:e}, defaults: {pd0:e}");
+    let s = json(&d1.join("pd/summary.json"));
+    assert_eq!(s["scenario"]["controller"]["bandwidth_factor"], 0.1);
+    assert_eq!(compare_row(&d1, "rafsmc").1, "defaults");
+    // [controllers.pd] gives the same gains to compare's pd in a rafsmc scenario.
+    let table = scenario(&dir, "table.toml", &[], "[controllers.pd]\nbandwidth_factor = 0.1\n");
+    let d2 = run(&table, "table");
+    let (pd2, g) = compare_row(&d2, "pd");
+    assert_eq!(g, "[controllers.pd]");
+    assert_eq!(pd2, pd1);
+    assert_eq!(compare_row(&d2, "bl_smc").1, "defaults");
+    assert_eq!(json(&d2.join("pd/summary.json"))["scenario"]["controller"]["bandwidth_factor"], 0.1);
+    let (head, rows) = csv(&d2.join("compare.csv"));
+    assert_eq!(head.last().unwrap(), "gains");
+    assert_eq!(rows[0].last().unwrap(), "[controllers.pd]");
+    // fjm run ignores the tables: the rafsmc run is the same as without them.
+    let o = fjm_in(&dir, &["run", table.to_str().unwrap(), "--out", "run-table", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(json(&dir.join("run-table/summary.json"))["controller"], "rafsmc");
+    assert_eq!(json(&dir.join("run-table/summary.json"))["metrics"], json(&d0.join("rafsmc/summary.json"))["metrics"]);
+    // The printed table says where the gains came from.
+    let o = fjm_in(&dir, &["compare", table.to_str().unwrap(), "--controllers", "rafsmc,pd", "--out", "printed"]);
+    let out = stdout(&o);
+    assert!(out.contains("gains") && out.contains("[controllers.pd]") && out.contains("scenario"), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn compare_refuses_a_controller_named_twice_and_bad_controllers_tables() {
+    let dir = scratch("compare-bad");
+    let sc = scenario(&dir, "s.toml", &[], "");
+    assert_bad_input(&fjm_in(&dir, &["compare", sc.to_str().unwrap(), "--controllers", "pd,rafsmc,pd"]), &["`pd`", "twice"]);
+    assert!(!dir.join("out").exists(), "nothing runs");
+    let bad = scenario(&dir, "bad.toml", &[], "[controllers.pd]\nbandwidth_factr = 0.1\n");
+    for cmd in ["compare", "run"] {
+        assert_bad_input(&fjm_in(&dir, &[cmd, bad.to_str().unwrap()]), &["controllers.pd.bandwidth_factr", "line 21", "bad.toml"]);
+    }
+    let other = scenario(&dir, "kind.toml", &[], "[controllers.pd]\nkind = \"bl_smc\"\n");
+    assert_bad_input(&fjm_in(&dir, &["compare", other.to_str().unwrap()]), &["controllers.pd.kind", "implied by the table name"]);
+    let unknown = scenario(&dir, "unknown.toml", &[], "[controllers.lqr]\nq = 1.0\n");
+    assert_bad_input(&fjm_in(&dir, &["compare", unknown.to_str().unwrap()]), &["controllers.lqr"]);
+    let own = scenario(&dir, "own.toml", &[], "[controllers.rafsmc]\nmu = 1.0\n");
+    assert_bad_input(&fjm_in(&dir, &["compare", own.to_str().unwrap()]), &["controllers.rafsmc", "[controller]"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
