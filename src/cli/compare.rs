@@ -34,7 +34,7 @@ pub struct CompareArgs {
     /// Scenario file; its `[controller]` gives the gains of its kind, `[controllers.<name>]`
     /// those of the others, defaults the rest.
     pub scenario: PathBuf,
-    /// Comma-separated controller names (rafsmc, rafsmc_paper, bl_smc, pd, composite).
+    /// Comma-separated controller names, each once (rafsmc, rafsmc_paper, bl_smc, pd, composite).
     #[arg(long, default_value = "rafsmc,bl_smc,pd,composite")]
     pub controllers: String,
     /// Output directory (default out/<scenario name>-compare/).
@@ -142,8 +142,8 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     );
     let _ = writeln!(
         table,
-        "  {:<13} {:>9} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>9} {:>9}  {}",
-        "controller", "status", "link RMS", "link max", "defl RMS", "input RMS", "input peak", "chatter", "reach", "settle", "gains"
+        "  {:<13} {:>9} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>9} {:>9}  gains",
+        "controller", "status", "link RMS", "link max", "defl RMS", "input RMS", "input peak", "chatter", "reach", "settle"
     );
     let mut json = Vec::new();
     for (name, r, gains) in &reports {

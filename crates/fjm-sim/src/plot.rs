@@ -6,6 +6,11 @@
 //! its min/max envelope (a filled band) with the bucket mean as a line, so chattering stays
 //! visible however many samples fall on one pixel.
 //!
+//! Per-joint figures hold at most [`MAX_JOINTS_PER_FIGURE`] joints (more: `links_1`,
+//! `links_2`, …). Axes never follow non-finite or absurd values (beyond 1e100); an input
+//! panel's range is not set by a spike at the start (the title says when it is clipped); in
+//! the compare overlays a diverged run is marked and the axes follow the others.
+//!
 //! Text needs a TrueType font (plotters' `ab_glyph` backend has none built in). It is
 //! searched once: `$FJM_FONT`, then the usual DejaVu / Liberation / FreeFont paths, then any
 //! `.ttf` under `/usr/share/fonts`. Without one (or with `FJM_FONT=none`) the plots are drawn
@@ -313,7 +318,7 @@ where
             lo -= pad;
             hi += pad;
         }
-        if !(lo < hi) {
+        if lo >= hi {
             hi = lo + 1.0;
         }
         let mut builder = ChartBuilder::on(area);
