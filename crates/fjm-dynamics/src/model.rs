@@ -189,6 +189,18 @@ pub struct LinkInertia {
     pub inertia: Matrix3<f64>,
 }
 
+impl LinkInertia {
+    /// The tensor test [`ModelBuilder::build`] applies to every moving link: symmetric,
+    /// positive semi-definite at the centre of mass and satisfying the triangle inequality,
+    /// to a relative tolerance of 1e-9. `link` only names it in the error.
+    ///
+    /// # Errors
+    /// [`ModelError::BadInertia`] naming the link and the principal moments.
+    pub fn check_tensor(&self, link: &str) -> Result<(), ModelError> {
+        validate_tensor(link, self)
+    }
+}
+
 impl ModelBuilder {
     /// An empty builder.
     pub fn new() -> Self {

@@ -52,6 +52,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod repair;
 mod xml;
 
 use std::collections::HashMap;
@@ -63,6 +64,7 @@ use fjm_dynamics::{JointLimits, JointSpec, JointType, LinkInertia, Model, ModelB
 use nalgebra::{Matrix3, Vector3};
 
 pub use error::UrdfError;
+pub use repair::{repair_inertia, InertiaRepair};
 
 /// A robot loaded from URDF: the validated rigid-body model and what the file says besides.
 #[derive(Clone, Debug)]
@@ -85,6 +87,9 @@ pub struct Robot {
     /// Links without `<inertial>` whose mass properties were filled in by
     /// [`parse_urdf_filling_inertia`] (empty otherwise), in document order.
     pub filled_inertia: Vec<String>,
+    /// Links whose physically impossible inertia tensor was replaced
+    /// ([`LoadOptions::repair_inertia`]; empty otherwise), in document order.
+    pub repaired_inertia: Vec<InertiaRepair>,
 }
 
 /// One `<collision>` element of a link.
@@ -143,6 +148,10 @@ pub struct DriveHint {
     /// Gear ratio N (motor turns per joint turn), Drake's `<drake:gear_ratio value>` or ROS
     /// `<mechanicalReduction>`, as written (ROS uses a negative value to reverse the sense).
     pub gear_ratio: Option<f64>,
+    /// `<limit effort>`: the largest joint-side effort (N·m for a revolute joint, N for a
+    /// prismatic one), including `continuous` joints; `None` when there is no `<limit>` or
+    /// its effort is 0 or infinite (no limit).
+    pub effort: Option<f64>,
 }
 
 /// The URDF type of a movable joint.
@@ -196,6 +205,24 @@ pub struct JointInfo {
     pub mimic: Option<Mimic>,
 }
 
+/// Opt-ins of the loader (all off by default: the strict behaviour of [`parse_urdf`]).
+#[derive(Clone, Copy, Default)]
+pub struct LoadOptions<'a> {
+    /// Mass properties for links without `<inertial>` (see [`parse_urdf_filling_inertia`]).
+    pub fill: Option<InertiaFill<'a>>,
+    /// Replace every inertia tensor the model builder would refuse (not positive definite,
+    /// triangle inequality violated) by the nearest physically consistent one
+    /// ([`repair_inertia`]); each change is listed in [`Robot::repaired_inertia`] and as a
+    /// warning naming the link, with the old and new principal moments.
+    pub repair_inertia: bool,
+}
+
+impl fmt::Debug for LoadOptions<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("LoadOptions").field("fill", &self.fill.is_some()).field("repair_inertia", &self.repair_inertia).finish()
+    }
+}
+
 /// Reads and loads a URDF file. See [`parse_urdf`].
 ///
 /// # Errors
@@ -212,7 +239,26 @@ pub fn load_urdf(path: &Path) -> Result<Robot, UrdfError> {
 /// # Errors
 /// Any [`UrdfError`] but `Io`: the first problem found, naming its link, joint or element.
 pub fn parse_urdf(xml: &str) -> Result<Robot, UrdfError> {
-    parse(xml, None)
+    parse(xml, LoadOptions::default())
+}
+
+/// [`parse_urdf`] with opt-ins ([`LoadOptions`]).
+///
+/// # Errors
+/// As [`parse_urdf`].
+pub fn parse_urdf_with(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
+    parse(xml, options)
+}
+
+/// [`load_urdf`] with opt-ins ([`LoadOptions`]).
+///
+/// # Errors
+/// As [`load_urdf`].
+pub fn load_urdf_with(path: &Path, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
+    let text = read_text(path)?;
+    let mut robot = parse(&text, options)?;
+    robot.source = Some(path.to_path_buf());
+    Ok(robot)
 }
 
 /// Mass properties for a link without `<inertial>`, from its name and its `<collision>`
@@ -226,7 +272,7 @@ pub type InertiaFill<'a> = &'a dyn Fn(&str, &[LinkCollision]) -> Option<LinkIner
 /// # Errors
 /// As [`parse_urdf`].
 pub fn parse_urdf_filling_inertia(xml: &str, fill: InertiaFill<'_>) -> Result<Robot, UrdfError> {
-    parse(xml, Some(fill))
+    parse(xml, LoadOptions { fill: Some(fill), ..LoadOptions::default() })
 }
 
 /// [`load_urdf`] with [`parse_urdf_filling_inertia`].
@@ -235,7 +281,7 @@ pub fn parse_urdf_filling_inertia(xml: &str, fill: InertiaFill<'_>) -> Result<Ro
 /// As [`load_urdf`].
 pub fn load_urdf_filling_inertia(path: &Path, fill: InertiaFill<'_>) -> Result<Robot, UrdfError> {
     let text = read_text(path)?;
-    let mut robot = parse(&text, Some(fill))?;
+    let mut robot = parse(&text, LoadOptions { fill: Some(fill), ..LoadOptions::default() })?;
     robot.source = Some(path.to_path_buf());
     Ok(robot)
 }
@@ -246,7 +292,8 @@ fn read_text(path: &Path) -> Result<String, UrdfError> {
         .map_err(|e| UrdfError::Xml { message: format!("not a text file: invalid UTF-8 at byte {}", e.utf8_error().valid_up_to()) })
 }
 
-fn parse(xml: &str, fill: Option<InertiaFill<'_>>) -> Result<Robot, UrdfError> {
+fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
+    let fill = options.fill;
     let (text, mut warnings) = xml::normalise(xml)?;
     let doc = xml::document(&text)?;
     let facts = xml::prepass(&doc)?;
@@ -267,10 +314,17 @@ fn parse(xml: &str, fill: Option<InertiaFill<'_>>) -> Result<Robot, UrdfError> {
 
     let collisions: Vec<LinkCollision> = facts.links.iter().flat_map(|lf| lf.collisions.iter().cloned()).collect();
     let mut filled_inertia = Vec::new();
+    let mut repaired_inertia = Vec::new();
     let mut b = ModelBuilder::new();
     for (l, lf) in u.links.iter().zip(&facts.links) {
         let inertia = if lf.has_inertial {
-            Some(link_inertia(&l.inertial))
+            let mut li = link_inertia(&l.inertial);
+            if options.repair_inertia {
+                if let Some(r) = repair_inertia(&l.name, &mut li) {
+                    repaired_inertia.push(r);
+                }
+            }
+            Some(li)
         } else {
             match fill.and_then(|f| f(&l.name, &lf.collisions)) {
                 Some(i) => {
@@ -292,11 +346,21 @@ fn parse(xml: &str, fill: Option<InertiaFill<'_>>) -> Result<Robot, UrdfError> {
     for l in &filled_inertia {
         warnings.push(format!("link `{l}` has no <inertial>: mass properties computed from its collision geometry"));
     }
+    for r in &repaired_inertia {
+        warnings.push(r.to_string());
+    }
 
     let by_name: HashMap<&str, &urdf_rs::Joint> = u.joints.iter().map(|j| (j.name.as_str(), j)).collect();
     let joints = model.joint_names().iter().filter_map(|n| by_name.get(n.as_str())).map(|j| joint_info(j)).collect::<Vec<_>>();
-    let drive_hints = drive_hints(&model, &by_name, &facts.transmissions, &mut warnings)?;
-    Ok(Robot { name: u.name, model, joints, drive_hints, warnings, source: None, collisions, filled_inertia })
+    let mut drive_hints = drive_hints(&model, &by_name, &facts.transmissions, &mut warnings)?;
+    for h in &mut drive_hints {
+        let has_limit = u.joints.iter().zip(&facts.joints).find(|(j, _)| j.name == h.joint).is_some_and(|(_, jf)| jf.has_limit);
+        if let (true, Some(j)) = (has_limit, by_name.get(h.joint.as_str())) {
+            let e = j.limit.effort;
+            h.effort = (e.is_finite() && e > 0.0).then_some(e);
+        }
+    }
+    Ok(Robot { name: u.name, model, joints, drive_hints, warnings, source: None, collisions, filled_inertia, repaired_inertia })
 }
 
 /// `<inertial>` to the builder's form: inertia rotated from the `<origin rpy>` frame to the
@@ -436,7 +500,7 @@ fn drive_hints(
     warnings: &mut Vec<String>,
 ) -> Result<Vec<DriveHint>, UrdfError> {
     let mut hints: Vec<DriveHint> =
-        model.joint_names().iter().map(|n| DriveHint { joint: n.clone(), rotor_inertia: None, gear_ratio: None }).collect();
+        model.joint_names().iter().map(|n| DriveHint { joint: n.clone(), rotor_inertia: None, gear_ratio: None, effort: None }).collect();
     for t in transmissions {
         let err = |reason: String| UrdfError::Transmission { transmission: t.label.clone(), reason };
         let a = match t.actuators.as_slice() {

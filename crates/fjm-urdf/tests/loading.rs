@@ -241,8 +241,8 @@ fn drake_transmission_hints() {
     assert_eq!(
         r.drive_hints,
         vec![
-            DriveHint { joint: "shoulder".into(), rotor_inertia: Some(3.3e-5), gear_ratio: Some(160.0) },
-            DriveHint { joint: "elbow".into(), rotor_inertia: None, gear_ratio: Some(100.0) },
+            DriveHint { joint: "shoulder".into(), rotor_inertia: Some(3.3e-5), gear_ratio: Some(160.0), effort: Some(50.0) },
+            DriveHint { joint: "elbow".into(), rotor_inertia: None, gear_ratio: Some(100.0), effort: Some(50.0) },
         ]
     );
     assert!(r.warnings.is_empty(), "{:?}", r.warnings);
@@ -282,8 +282,8 @@ fn ros_transmission_hints() {
     assert_eq!(
         r.drive_hints,
         vec![
-            DriveHint { joint: "shoulder".into(), rotor_inertia: None, gear_ratio: Some(50.0) },
-            DriveHint { joint: "elbow".into(), rotor_inertia: None, gear_ratio: Some(30.5) },
+            DriveHint { joint: "shoulder".into(), rotor_inertia: None, gear_ratio: Some(50.0), effort: Some(50.0) },
+            DriveHint { joint: "elbow".into(), rotor_inertia: None, gear_ratio: Some(30.5), effort: Some(50.0) },
         ]
     );
     assert!(r.warnings.iter().any(|w| w.contains("`flange_trans`") && w.contains("fixed joint")), "{:?}", r.warnings);
@@ -437,4 +437,65 @@ mod collision_elements {
         assert!(r.collisions.is_empty());
         assert!(r.warnings.iter().any(|w| w.contains("<capsule>") && w.contains("no collision shape")), "{:?}", r.warnings);
     }
+}
+
+/// `<limit effort>` is carried in the drive hints (continuous joints too); 0, absent and
+/// infinite efforts are no limit.
+#[test]
+fn effort_limits_are_drive_hints() {
+    let xml = r#"<robot name="e"><link name="base"/>
+        <link name="a"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+        <link name="b"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+        <link name="c"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+        <link name="d"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+        <joint name="rev" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
+          <limit lower="-1" upper="1" effort="87" velocity="2"/></joint>
+        <joint name="cont" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/>
+          <limit effort="12.5" velocity="2"/></joint>
+        <joint name="zero" type="prismatic"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/>
+          <limit lower="0" upper="0.1" effort="0" velocity="1"/></joint>
+        <joint name="nolimit" type="continuous"><parent link="c"/><child link="d"/><axis xyz="0 1 0"/></joint>
+        </robot>"#;
+    let r = load(xml);
+    let efforts: Vec<Option<f64>> = r.drive_hints.iter().map(|h| h.effort).collect();
+    assert_eq!(efforts, [Some(87.0), Some(12.5), None, None]);
+}
+
+fn bad_inertia_robot() -> String {
+    // `arm` violates the triangle inequality (0.05 > 0.01 + 0.02); `fore` is fine.
+    r#"<robot name="bad"><link name="base"/>
+        <link name="arm"><inertial><origin xyz="0 0 0.1" rpy="0.2 0.3 0.4"/><mass value="1"/>
+          <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.05"/></inertial></link>
+        <link name="fore"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0.001" ixz="0" iyy="0.02" iyz="0" izz="0.025"/></inertial></link>
+        <joint name="j1" type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/></joint>
+        <joint name="j2" type="continuous"><parent link="arm"/><child link="fore"/><axis xyz="0 1 0"/></joint>
+        </robot>"#
+        .to_string()
+}
+
+#[test]
+fn impossible_inertia_is_refused_by_default_and_repaired_on_request() {
+    use fjm_urdf::{parse_urdf_with, LoadOptions, UrdfError};
+    let xml = bad_inertia_robot();
+    let e = parse_urdf(&xml).unwrap_err();
+    assert!(matches!(&e, UrdfError::Model(fjm_dynamics::ModelError::BadInertia { link, .. }) if link == "arm"), "{e}");
+
+    let r = parse_urdf_with(&xml, LoadOptions { repair_inertia: true, ..LoadOptions::default() }).unwrap();
+    assert_eq!(r.repaired_inertia.len(), 1, "{:?}", r.repaired_inertia);
+    let fix = &r.repaired_inertia[0];
+    assert_eq!(fix.link, "arm");
+    assert!((fix.old_moments[2] - 0.05).abs() < 1e-12 && (fix.new_moments[2] - (0.05 - 0.02 / 3.0)).abs() < 1e-12, "{fix:?}");
+    let w: Vec<&String> = r.warnings.iter().filter(|w| w.contains("inertia")).collect();
+    assert_eq!(w.len(), 1, "{:?}", r.warnings);
+    assert!(w[0].contains("link `arm`") && w[0].contains("->"), "{}", w[0]);
+
+    // The good link is untouched: the same model as loading it alone.
+    let good = parse_urdf(&xml.replace(r#"izz="0.05""#, r#"izz="0.025""#)).unwrap();
+    assert_eq!(r.model.inertia(1).i, good.model.inertia(1).i);
+    assert_eq!(r.model.inertia(1).m, good.model.inertia(1).m);
+
+    // On a consistent file the option changes nothing.
+    let again = parse_urdf_with(&xml.replace(r#"izz="0.05""#, r#"izz="0.025""#), LoadOptions { repair_inertia: true, ..Default::default() })
+        .unwrap();
+    assert!(again.repaired_inertia.is_empty() && again.warnings.is_empty());
 }

@@ -266,3 +266,73 @@ fn every_vendor_file_loads_or_fails_cleanly() {
     let e = load_urdf(&dir.join("romeo_description/urdf/romeo.urdf")).unwrap_err();
     assert!(matches!(&e, UrdfError::Model(ModelError::MasslessSubtree { joint }) if joint == "LHand"), "{e}");
 }
+
+/// The Allegro hand's tensors violate the triangle inequality: refused by default, loaded with
+/// `repair_inertia`, each repaired link named in a warning.
+#[test]
+fn allegro_hand_loads_only_with_inertia_repair() {
+    use fjm_urdf::{load_urdf_with, LoadOptions};
+    let Some(dir) = robots_dir() else { return };
+    let path = dir.join("allegro_hand_description/urdf/allegro_right_hand.urdf");
+    let e = load_urdf(&path).unwrap_err();
+    let UrdfError::Model(ModelError::BadInertia { link, .. }) = &e else { panic!("expected BadInertia, got {e}") };
+    let r = load_urdf_with(&path, LoadOptions { repair_inertia: true, ..LoadOptions::default() }).unwrap_or_else(|e| panic!("{e}"));
+    assert!(r.repaired_inertia.iter().any(|x| &x.link == link), "{link} not repaired: {:?}", r.repaired_inertia);
+    for x in &r.repaired_inertia {
+        assert!(r.warnings.iter().any(|w| w.contains(&format!("link `{}`", x.link)) && w.contains("->")), "{}", x.link);
+    }
+    check_consistency(&r, "allegro_right_hand.urdf (repaired)");
+}
+
+/// Every file refused for an impossible inertia tensor loads with the repair, and the repair
+/// touches nothing in a file that loads without it.
+#[test]
+fn inertia_repair_fixes_exactly_the_refused_tensors() {
+    use fjm_urdf::{load_urdf_with, LoadOptions};
+    let Some(dir) = robots_dir() else { return };
+    let opts = LoadOptions { repair_inertia: true, ..LoadOptions::default() };
+    let mut stack = vec![dir.clone()];
+    let mut files = Vec::new();
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "urdf") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    let mut repaired_files = 0;
+    for p in &files {
+        let rel = p.strip_prefix(&dir).unwrap_or(p).display().to_string();
+        match load_urdf(p) {
+            Ok(strict) => {
+                let r = load_urdf_with(p, opts).unwrap_or_else(|e| panic!("{rel}: {e}"));
+                // Only welded links (never checked by the builder) may be repaired here.
+                assert_eq!(r.model.nv(), strict.model.nv(), "{rel}");
+                for i in 0..r.model.nv() {
+                    let changed = r.model.inertia(i).i != strict.model.inertia(i).i || r.model.inertia(i).h != strict.model.inertia(i).h;
+                    assert!(!changed, "{rel}: body {i} changed although the strict load accepted it");
+                }
+            }
+            Err(UrdfError::Model(ModelError::BadInertia { link, .. })) => match load_urdf_with(p, opts) {
+                Ok(r) => {
+                    assert!(r.repaired_inertia.iter().any(|x| x.link == link), "{rel}: `{link}` not among the repaired");
+                    check_consistency(&r, &rel);
+                    repaired_files += 1;
+                    eprintln!("repaired {rel}: {} links", r.repaired_inertia.len());
+                }
+                // The repair gets past the tensors; another problem of the file may remain.
+                Err(e) => {
+                    assert!(!matches!(e, UrdfError::Model(ModelError::BadInertia { .. })), "{rel}: still refused: {e}");
+                    eprintln!("repaired {rel}, then: {e}");
+                }
+            },
+            Err(_) => {}
+        }
+    }
+    // example-robot-data 4.x: the two Allegro hands, HyQ, two iCubs, PR2, Romeo small.
+    assert!(repaired_files >= 7, "only {repaired_files} files loaded after a repair");
+}
