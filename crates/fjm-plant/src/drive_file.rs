@@ -3,9 +3,11 @@
 //! The TOML document is walked as a spanned table (not through serde), so that every error
 //! names the table (`[defaults]` or the joint), the key, the value and the line and column.
 //!
-//! Resolution per movable joint, highest precedence first: `[joints.NAME]`, `[defaults]`,
-//! the URDF hints ([`DriveHint`], motor drives only). `kind` defaults to `"motor"`, `input`
-//! to `"torque"` for a motor drive; a lumped drive must say its `input`.
+//! Resolution per movable joint, highest precedence first: `[joints.NAME]`, the
+//! `[groups.G]` whose `joints` patterns match it (the later in the file first), `[defaults]`,
+//! the URDF hints ([`DriveHint`]: rotor inertia and gear ratio for motor drives only; the
+//! `<limit effort>` for `input_limit`, converted through the drive). `kind` defaults to
+//! `"motor"`, `input` to `"torque"` for a motor drive; a lumped drive must say its `input`.
 //!
 //! Strictness rules beyond the key table of `docs/drive-file.md`:
 //! - A key in `[joints.NAME]` must belong to that joint's kind and input.
@@ -18,6 +20,12 @@
 //! - Integers are accepted where a number is expected (`gear_ratio = 100`).
 //! - URDF hints for joints that are not movable are ignored; a hint that is used must be
 //!   positive and finite.
+//! - A group's keys apply to its joints whose kind and input they belong to (like
+//!   `[defaults]`); a key that belongs to none of them is an error
+//!   ([`DriveError::UnusedGroupKey`]), and so is a pattern that matches no movable joint
+//!   ([`DriveError::GroupPattern`]).
+//! - `input_limit = "none"` (in any table) means no limit, and stops the URDF effort from
+//!   supplying one.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
@@ -40,6 +48,52 @@ pub struct DriveHint {
     pub rotor_inertia: Option<f64>,
     /// Gear ratio `N` (motor turns per link turn).
     pub gear_ratio: Option<f64>,
+    /// The URDF `<limit effort>`: the largest link-side torque (N·m; N for a prismatic
+    /// joint). `None` or 0: no limit. Turned into the default `input_limit`
+    /// ([`LimitSource::UrdfEffort`]).
+    pub effort: Option<f64>,
+}
+
+/// Where a joint's `input_limit` came from ([`DriveFileReport::limit_sources`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum LimitSource {
+    /// No limit anywhere (no key, no URDF effort).
+    Unlimited,
+    /// `input_limit = value` in that table.
+    File(Scope),
+    /// `input_limit = "none"` in that table: no limit, whatever the URDF says.
+    Disabled(Scope),
+    /// The URDF `<limit effort>` through the drive: `effort · r / k_u`, i.e. `effort / N` for
+    /// a motor with torque input (an ideal, lossless gearbox), `effort / (N ηg ηm Km / Rm)`
+    /// for voltage input (the voltage giving that torque at stall), `effort` for a lumped
+    /// torque drive, `effort / K1` for a lumped voltage drive.
+    UrdfEffort {
+        /// The link-side effort of the URDF.
+        effort: f64,
+    },
+}
+
+impl fmt::Display for LimitSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LimitSource::Unlimited => f.write_str("none"),
+            LimitSource::File(s) => write!(f, "{}", s.table()),
+            LimitSource::Disabled(s) => write!(f, "off in {}", s.table()),
+            LimitSource::UrdfEffort { effort } => write!(f, "URDF effort {effort}"),
+        }
+    }
+}
+
+/// What [`parse_drive_file_report`] returns: the drives and what the file reader noticed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DriveFileReport {
+    /// One per movable joint, in the order of `q`.
+    pub drives: Vec<Drive>,
+    /// Where each joint's `input_limit` came from, in the same order.
+    pub limit_sources: Vec<LimitSource>,
+    /// Things that load but deserve a look (a URDF gear ratio of exactly 1 used as the
+    /// motor drive's `N`: a placeholder, most likely), one line each, naming the joint.
+    pub warnings: Vec<String>,
 }
 
 /// Line and column (both 1-based; the column counts characters) in the drive file.
@@ -86,6 +140,8 @@ pub enum Scope {
     Joint(String),
     /// A URDF drive hint for that joint.
     UrdfHint(String),
+    /// A `[groups.NAME]` table.
+    Group(String),
 }
 
 impl Scope {
@@ -93,7 +149,18 @@ impl Scope {
     pub fn joint(&self) -> Option<&str> {
         match self {
             Scope::Joint(j) | Scope::UrdfHint(j) => Some(j),
-            Scope::File | Scope::Defaults => None,
+            Scope::File | Scope::Defaults | Scope::Group(_) => None,
+        }
+    }
+
+    /// The table as written in the file (`[defaults]`, `[groups.G]`, `[joints.J]`).
+    pub fn table(&self) -> String {
+        match self {
+            Scope::File => "the drive file".into(),
+            Scope::Defaults => "[defaults]".into(),
+            Scope::Joint(j) => format!("[joints.{j}]"),
+            Scope::UrdfHint(j) => format!("the URDF ({j})"),
+            Scope::Group(g) => format!("[groups.{g}]"),
         }
     }
 }
@@ -105,6 +172,7 @@ impl fmt::Display for Scope {
             Scope::Defaults => f.write_str("[defaults]"),
             Scope::Joint(j) => write!(f, "joint `{j}`"),
             Scope::UrdfHint(j) => write!(f, "joint `{j}` (URDF hint)"),
+            Scope::Group(g) => write!(f, "[groups.{g}]"),
         }
     }
 }
@@ -281,6 +349,42 @@ pub enum DriveError {
         /// Where.
         location: Option<Location>,
     },
+    /// A `[groups.G]` pattern that matches no movable joint.
+    #[error("[groups.{group}]: pattern `{pattern}` matches no movable joint{}{}; the movable joints are: {}", did_you_mean(.suggestion), at(.location), .known.join(", "))]
+    GroupPattern {
+        /// The group.
+        group: String,
+        /// The pattern as written.
+        pattern: String,
+        /// The closest movable joint name, if close.
+        suggestion: Option<String>,
+        /// The movable joints of the robot.
+        known: Vec<String>,
+        /// Where.
+        location: Option<Location>,
+    },
+    /// A `[groups.G]` table without a usable `joints` list.
+    #[error("[groups.{group}]: `joints` {reason}{}", at(.location))]
+    GroupJoints {
+        /// The group.
+        group: String,
+        /// What is wrong.
+        reason: String,
+        /// Where.
+        location: Option<Location>,
+    },
+    /// A key in `[groups.G]` that belongs to the kind/input of none of the group's joints.
+    #[error("[groups.{group}]: key `{key}` applies to none of its joints ({joints}){}", at(.location))]
+    UnusedGroupKey {
+        /// The group.
+        group: String,
+        /// Key.
+        key: String,
+        /// The group's joints with their kind and input.
+        joints: String,
+        /// Where.
+        location: Option<Location>,
+    },
     /// `input_gain` / `back_emf_damping` together with electrics in one table.
     #[error("{scope}: give either `{gain_key}` or the electrics, not both (found `{electrics_key}` too){}", at(.location))]
     GainAndElectrics {
@@ -351,6 +455,8 @@ enum Raw {
     Num(f64),
     Kind(DriveKind),
     Input(InputKind),
+    /// `input_limit = "none"`.
+    NoLimit,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -405,22 +511,33 @@ impl Reader<'_> {
         Some(Location::from_offset(self.text, span.start))
     }
 
-    fn read_table(&self, scope: &Scope, table: &DeTable<'_>) -> Result<RawTable, DriveError> {
+    /// The drive keys of a table; `extra` is one more key that the caller reads (a group's
+    /// `joints`), skipped here.
+    fn read_table(&self, scope: &Scope, table: &DeTable<'_>, extra: Option<&str>) -> Result<RawTable, DriveError> {
         let mut items: Vec<(&Spanned<std::borrow::Cow<'_, str>>, &Spanned<DeValue<'_>>)> = table.iter().collect();
         items.sort_by_key(|(k, _)| k.span().start);
         let mut out = RawTable::default();
         for (key, value) in items {
             let name: &str = key.get_ref();
+            if Some(name) == extra {
+                continue;
+            }
             let Some(&(kname, check, _)) = KEYS.iter().find(|(k, _, _)| *k == name) else {
                 return Err(DriveError::UnknownKey {
                     scope: scope.clone(),
                     key: name.to_string(),
-                    suggestion: closest(name, KEYS.iter().map(|(k, _, _)| *k)),
+                    suggestion: closest(name, KEYS.iter().map(|(k, _, _)| *k).chain(extra)),
                     location: self.loc(key.span()),
                 });
             };
             let location = self.loc(value.span());
             let raw = match check {
+                _ if kname == "input_limit" && value.get_ref().as_str().is_some() => {
+                    if value.get_ref().as_str() != Some("none") {
+                        return Err(wrong_type(scope, kname, "a number or \"none\"", value.get_ref(), location));
+                    }
+                    Raw::NoLimit
+                }
                 Check::Choice => {
                     let Some(s) = value.get_ref().as_str() else {
                         return Err(wrong_type(scope, kname, "a string", value.get_ref(), location));
@@ -529,6 +646,15 @@ fn levenshtein(a: &str, b: &str) -> usize {
 /// Every problem listed under "Errors" in `docs/drive-file.md`, as a [`DriveError`]; the
 /// first one found (file order for table contents, `joint_names` order for missing keys).
 pub fn parse_drive_file(toml_text: &str, joint_names: &[String], hints: &[DriveHint]) -> Result<Vec<Drive>, DriveError> {
+    parse_drive_file_report(toml_text, joint_names, hints).map(|r| r.drives)
+}
+
+/// [`parse_drive_file`], also saying where each input limit came from and what deserves a
+/// warning.
+///
+/// # Errors
+/// As [`parse_drive_file`].
+pub fn parse_drive_file_report(toml_text: &str, joint_names: &[String], hints: &[DriveHint]) -> Result<DriveFileReport, DriveError> {
     let reader = Reader { text: toml_text };
     let doc = DeTable::parse(toml_text).map_err(|e| {
         let loc = Location::from_offset(toml_text, e.span().map_or(0, |s| s.start));
@@ -537,6 +663,7 @@ pub fn parse_drive_file(toml_text: &str, joint_names: &[String], hints: &[DriveH
     let doc = doc.get_ref();
 
     let mut defaults = RawTable::default();
+    let mut groups: Vec<Group> = Vec::new();
     let mut joint_tables: BTreeMap<String, RawTable> = BTreeMap::new();
     let mut top: Vec<_> = doc.iter().collect();
     top.sort_by_key(|(k, _)| k.span().start);
@@ -547,7 +674,7 @@ pub fn parse_drive_file(toml_text: &str, joint_names: &[String], hints: &[DriveH
                 let DeValue::Table(t) = value.get_ref() else {
                     return Err(wrong_type(&Scope::File, "defaults", "a table", value.get_ref(), location));
                 };
-                defaults = reader.read_table(&Scope::Defaults, t)?;
+                defaults = reader.read_table(&Scope::Defaults, t, None)?;
             }
             "joints" => {
                 let DeValue::Table(t) = value.get_ref() else {
@@ -570,35 +697,72 @@ pub fn parse_drive_file(toml_text: &str, joint_names: &[String], hints: &[DriveH
                     let DeValue::Table(jt) = jvalue.get_ref() else {
                         return Err(wrong_type(&scope, jname, "a table", jvalue.get_ref(), jloc));
                     };
-                    let raw = reader.read_table(&scope, jt)?;
+                    let raw = reader.read_table(&scope, jt, None)?;
                     joint_tables.insert(jname.to_string(), raw);
+                }
+            }
+            "groups" => {
+                let DeValue::Table(t) = value.get_ref() else {
+                    return Err(wrong_type(&Scope::File, "groups", "a table of group tables", value.get_ref(), location));
+                };
+                let mut items: Vec<_> = t.iter().collect();
+                items.sort_by_key(|(k, _)| k.span().start);
+                for (gname, gvalue) in items {
+                    groups.push(read_group(&reader, gname.get_ref(), gvalue, joint_names)?);
                 }
             }
             other => {
                 return Err(DriveError::UnknownKey {
                     scope: Scope::File,
                     key: other.to_string(),
-                    suggestion: closest(other, ["defaults", "joints"].into_iter()),
+                    suggestion: closest(other, ["defaults", "groups", "joints"].into_iter()),
                     location: reader.loc(key.span()),
                 })
             }
         }
     }
     check_gain_vs_electrics(&Scope::Defaults, &defaults, false)?;
+    for g in &groups {
+        check_gain_vs_electrics(&Scope::Group(g.name.clone()), &g.table, false)?;
+    }
 
     let mut used_defaults: HashMap<&'static str, bool> = defaults.entries.keys().map(|k| (*k, false)).collect();
     let mut combos_in_use: Vec<(DriveKind, InputKind)> = Vec::new();
     let empty = RawTable::default();
     let mut drives = Vec::with_capacity(joint_names.len());
-    for name in joint_names {
+    let mut limit_sources = Vec::with_capacity(joint_names.len());
+    let mut warnings = Vec::new();
+    for (k, name) in joint_names.iter().enumerate() {
         let jt = joint_tables.get(name).unwrap_or(&empty);
         let hint = hints.iter().rev().find(|h| &h.joint == name);
-        let drive = resolve_joint(name, jt, &defaults, hint, &mut used_defaults)?;
+        // Joint table, then the matching groups, the later in the file first, then [defaults].
+        let mut layers = vec![Layer { scope: Scope::Joint(name.clone()), table: jt }];
+        for g in groups.iter().rev().filter(|g| g.members[k]) {
+            layers.push(Layer { scope: Scope::Group(g.name.clone()), table: &g.table });
+        }
+        layers.push(Layer { scope: Scope::Defaults, table: &defaults });
+        let (drive, source, warning) = resolve_joint(name, &layers, hint, &mut used_defaults)?;
         let c = (drive.kind, drive.input);
         if !combos_in_use.contains(&c) {
             combos_in_use.push(c);
         }
         drives.push(drive);
+        limit_sources.push(source);
+        warnings.extend(warning);
+    }
+    for g in &groups {
+        let members: Vec<usize> = (0..joint_names.len()).filter(|&k| g.members[k]).collect();
+        let unused = g.table.keys_in_order().into_iter().find(|(key, _)| {
+            *key != "kind" && *key != "input" && !members.iter().any(|&k| belongs(key, drives[k].kind, drives[k].input))
+        });
+        if let Some((key, e)) = unused {
+            let joints = members
+                .iter()
+                .map(|&k| format!("`{}`: kind = \"{}\", input = \"{}\"", joint_names[k], drives[k].kind, drives[k].input))
+                .collect::<Vec<_>>()
+                .join("; ");
+            return Err(DriveError::UnusedGroupKey { group: g.name.clone(), key: key.to_string(), joints, location: e.location });
+        }
     }
     if !joint_names.is_empty() {
         let unused = defaults.keys_in_order().into_iter().find(|(k, _)| *k != "kind" && *k != "input" && !used_defaults[k]);
@@ -607,7 +771,91 @@ pub fn parse_drive_file(toml_text: &str, joint_names: &[String], hints: &[DriveH
             return Err(DriveError::UnusedDefault { key: key.to_string(), used, location: e.location });
         }
     }
-    Ok(drives)
+    Ok(DriveFileReport { drives, limit_sources, warnings })
+}
+
+/// A `[groups.NAME]` table: which joints it covers and its drive keys.
+struct Group {
+    name: String,
+    /// One per movable joint.
+    members: Vec<bool>,
+    table: RawTable,
+}
+
+/// One level of the lookup for a joint.
+struct Layer<'a> {
+    scope: Scope,
+    table: &'a RawTable,
+}
+
+fn read_group(reader: &Reader<'_>, name: &str, value: &Spanned<DeValue<'_>>, joint_names: &[String]) -> Result<Group, DriveError> {
+    let scope = Scope::Group(name.to_string());
+    let location = reader.loc(value.span());
+    let DeValue::Table(t) = value.get_ref() else {
+        return Err(wrong_type(&scope, name, "a table", value.get_ref(), location));
+    };
+    let bad = |reason: &str, location| DriveError::GroupJoints { group: name.to_string(), reason: reason.to_string(), location };
+    let Some(list) = t.get("joints") else {
+        return Err(bad("is missing: list the joint names or patterns (`*`, `?`) the group covers", location));
+    };
+    let list_loc = reader.loc(list.span());
+    let DeValue::Array(items) = list.get_ref() else {
+        return Err(bad(&format!("must be an array of strings, got {}", describe(list.get_ref())), list_loc));
+    };
+    if items.is_empty() {
+        return Err(bad("must name at least one joint or pattern", list_loc));
+    }
+    let mut members = vec![false; joint_names.len()];
+    for item in items {
+        let item_loc = reader.loc(item.span());
+        let Some(pattern) = item.get_ref().as_str() else {
+            return Err(bad(&format!("must be an array of strings, got {}", describe(item.get_ref())), item_loc));
+        };
+        let mut any = false;
+        for (k, j) in joint_names.iter().enumerate() {
+            if glob_match(pattern, j) {
+                members[k] = true;
+                any = true;
+            }
+        }
+        if !any {
+            return Err(DriveError::GroupPattern {
+                group: name.to_string(),
+                pattern: pattern.to_string(),
+                suggestion: closest(pattern, joint_names.iter().map(String::as_str)),
+                known: joint_names.to_vec(),
+                location: item_loc,
+            });
+        }
+    }
+    let table = reader.read_table(&scope, t, Some("joints"))?;
+    Ok(Group { name: name.to_string(), members, table })
+}
+
+/// Shell-style matching of a whole name: `*` any run of characters (also none), `?` one
+/// character, everything else itself.
+pub fn glob_match(pattern: &str, name: &str) -> bool {
+    let p: Vec<char> = pattern.chars().collect();
+    let n: Vec<char> = name.chars().collect();
+    // Iterative matching with backtracking to the last `*`.
+    let (mut i, mut j) = (0, 0);
+    let mut star: Option<(usize, usize)> = None;
+    while j < n.len() {
+        if i < p.len() && (p[i] == '?' || p[i] == n[j]) {
+            i += 1;
+            j += 1;
+        } else if i < p.len() && p[i] == '*' {
+            star = Some((i, j));
+            i += 1;
+        } else if let Some((si, sj)) = star {
+            i = si + 1;
+            j = sj + 1;
+            star = Some((si, sj + 1));
+        } else {
+            return false;
+        }
+    }
+    p[i..].iter().all(|&c| c == '*')
 }
 
 /// Reads and parses a drive side file; see [`parse_drive_file`].
@@ -615,9 +863,17 @@ pub fn parse_drive_file(toml_text: &str, joint_names: &[String], hints: &[DriveH
 /// # Errors
 /// [`DriveError::Io`] if the file cannot be read, else as [`parse_drive_file`].
 pub fn load_drive_file(path: impl AsRef<Path>, joint_names: &[String], hints: &[DriveHint]) -> Result<Vec<Drive>, DriveError> {
+    load_drive_file_report(path, joint_names, hints).map(|r| r.drives)
+}
+
+/// Reads and parses a drive side file; see [`parse_drive_file_report`].
+///
+/// # Errors
+/// [`DriveError::Io`] if the file cannot be read, else as [`parse_drive_file`].
+pub fn load_drive_file_report(path: impl AsRef<Path>, joint_names: &[String], hints: &[DriveHint]) -> Result<DriveFileReport, DriveError> {
     let path = path.as_ref();
     let text = std::fs::read_to_string(path).map_err(|e| DriveError::Io { path: path.to_path_buf(), message: e.to_string() })?;
-    parse_drive_file(&text, joint_names, hints)
+    parse_drive_file_report(&text, joint_names, hints)
 }
 
 /// Both a gain key and an electrics key in one table. For `[defaults]` (`include_gear =
@@ -638,14 +894,15 @@ fn check_gain_vs_electrics(scope: &Scope, t: &RawTable, include_gear: bool) -> R
 
 fn resolve_joint(
     name: &str,
-    jt: &RawTable,
-    defaults: &RawTable,
+    layers: &[Layer<'_>],
     hint: Option<&DriveHint>,
     used: &mut HashMap<&'static str, bool>,
-) -> Result<Drive, DriveError> {
+) -> Result<(Drive, LimitSource, Option<String>), DriveError> {
     let scope = Scope::Joint(name.to_string());
-    let kind = jt.kind().or(defaults.kind()).unwrap_or(DriveKind::Motor);
-    let input = jt.input().or(defaults.input()).or(match kind {
+    let jt = layers[0].table;
+    let inherited = &layers[1..];
+    let kind = layers.iter().find_map(|l| l.table.kind()).unwrap_or(DriveKind::Motor);
+    let input = layers.iter().find_map(|l| l.table.input()).or(match kind {
         DriveKind::Motor => Some(InputKind::Torque),
         DriveKind::Lumped => None,
     });
@@ -662,22 +919,28 @@ fn resolve_joint(
             return Err(DriveError::NotForKind { scope: scope.clone(), key: key.to_string(), kind, input, location: e.location });
         }
     }
-    // Lumped voltage: gain or electrics, chosen by the joint table first.
+    // Lumped voltage: gain or electrics, chosen by the first table (joint, groups, defaults)
+    // that says (`gear_ratio` alone decides only in the joint table: elsewhere it is also N).
     let lumped_mode = if kind == DriveKind::Lumped && input == InputKind::Voltage {
         check_gain_vs_electrics(&scope, jt, true)?;
         let has_any = |t: &RawTable, keys: &[&str]| keys.iter().any(|k| t.has(k));
-        let defaults_electrics = ELECTRICS_KEYS.iter().any(|k| *k != "gear_ratio" && defaults.has(k));
-        Some(if has_any(jt, &GAIN_KEYS) {
-            LumpedMode::Gain
+        let electrics = |t: &RawTable| ELECTRICS_KEYS.iter().any(|k| *k != "gear_ratio" && t.has(k));
+        let decided = if has_any(jt, &GAIN_KEYS) {
+            Some(LumpedMode::Gain)
         } else if has_any(jt, &ELECTRICS_KEYS) {
-            LumpedMode::Electrics
-        } else if has_any(defaults, &GAIN_KEYS) {
-            LumpedMode::Gain
-        } else if defaults_electrics {
-            LumpedMode::Electrics
+            Some(LumpedMode::Electrics)
         } else {
-            LumpedMode::Undecided
-        })
+            inherited.iter().find_map(|l| {
+                if has_any(l.table, &GAIN_KEYS) {
+                    Some(LumpedMode::Gain)
+                } else if electrics(l.table) {
+                    Some(LumpedMode::Electrics)
+                } else {
+                    None
+                }
+            })
+        };
+        Some(decided.unwrap_or(LumpedMode::Undecided))
     } else {
         None
     };
@@ -687,25 +950,46 @@ fn resolve_joint(
         _ => &[],
     };
 
+    // input_limit: a number, or "none", from the first table that has it; else the URDF effort.
+    let mut limit_key: Option<(Option<f64>, LimitSource)> = None;
+    for l in layers {
+        let Some(e) = l.table.entries.get("input_limit") else { continue };
+        if matches!(l.scope, Scope::Defaults) {
+            used.insert("input_limit", true);
+        }
+        limit_key = Some(match e.raw {
+            Raw::NoLimit => (None, LimitSource::Disabled(l.scope.clone())),
+            Raw::Num(v) => (Some(v), LimitSource::File(l.scope.clone())),
+            _ => unreachable!("input_limit is read as a number or \"none\""),
+        });
+        break;
+    }
+
+    let mut hinted: Vec<&'static str> = Vec::new();
     let mut missing: Vec<String> = Vec::new();
     let mut get = |key: &'static str, required: bool, missing: &mut Vec<String>| -> Result<Option<f64>, DriveError> {
         if let Some((v, _)) = jt.num(key) {
             return Ok(Some(v));
         }
         if belongs(key, kind, input) && !excluded.contains(&key) {
-            if let Some((v, _)) = defaults.num(key) {
-                used.insert(key, true);
-                return Ok(Some(v));
+            for l in inherited {
+                if let Some((v, _)) = l.table.num(key) {
+                    if matches!(l.scope, Scope::Defaults) {
+                        used.insert(key, true);
+                    }
+                    return Ok(Some(v));
+                }
             }
         }
         if kind == DriveKind::Motor {
-            let hinted = match key {
+            let hinted_value = match key {
                 "rotor_inertia" => hint.and_then(|h| h.rotor_inertia),
                 "gear_ratio" => hint.and_then(|h| h.gear_ratio),
                 _ => None,
             };
-            if let Some(v) = hinted {
+            if let Some(v) = hinted_value {
                 check_value(&Scope::UrdfHint(name.to_string()), key, Check::Positive, v, None)?;
+                hinted.push(key);
                 return Ok(Some(v));
             }
         }
@@ -716,7 +1000,6 @@ fn resolve_joint(
     };
     let stiffness = get("stiffness", true, &mut missing)?;
     let link_damping = get("link_damping", false, &mut missing)?.unwrap_or(0.0);
-    let input_limit = get("input_limit", false, &mut missing)?;
     let electrics_of = |get: &mut Getter<'_>, missing: &mut Vec<String>| -> Result<Option<Electrics>, DriveError> {
         let km = get("torque_constant", true, missing)?;
         let kb = get("back_emf_constant", true, missing)?;
@@ -771,7 +1054,20 @@ fn resolve_joint(
     let (Some(j), Some(b), Some(r), Some(stiffness)) = (j, b, r, stiffness) else {
         unreachable!("missing keys are reported above");
     };
-    Ok(Drive {
+    // The URDF effort is link-side: through an ideal gearbox the input that produces it is
+    // effort · r / k_u (motor torque effort / N; at stall, voltage effort / (N k_u)).
+    let (input_limit, source) = match (limit_key, hint.and_then(|h| h.effort)) {
+        (Some(l), _) => l,
+        (None, Some(effort)) if effort.is_finite() && effort > 0.0 => (Some(effort * r / k_u), LimitSource::UrdfEffort { effort }),
+        (None, _) => (None, LimitSource::Unlimited),
+    };
+    let warning = (kind == DriveKind::Motor && hinted.contains(&"gear_ratio") && gear_ratio == Some(1.0)).then(|| {
+        format!(
+            "joint `{name}`: gear_ratio = 1 comes from the URDF (<mechanicalReduction> or drake:gear_ratio), most likely \
+             a placeholder; a geared motor drive needs its real N: set gear_ratio in the drive file"
+        )
+    });
+    let drive = Drive {
         rotor_inertia: j,
         motor_damping: b,
         back_emf_damping: b_emf,
@@ -784,7 +1080,8 @@ fn resolve_joint(
         kind,
         gear_ratio,
         electrics,
-    })
+    };
+    Ok((drive, source, warning))
 }
 
 /// Looks a key up (joint table, then `[defaults]`, then URDF hints); a missing required key

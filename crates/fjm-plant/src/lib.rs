@@ -66,7 +66,10 @@ pub mod linearize;
 pub mod perturbation;
 
 pub use disturbance::{Channel, DisturbanceInputs, Disturbances, EvalContext, Term};
-pub use drive_file::{load_drive_file, parse_drive_file, DriveError, DriveHint, Location, Scope};
+pub use drive_file::{
+    glob_match, load_drive_file, load_drive_file_report, parse_drive_file, parse_drive_file_report, DriveError, DriveFileReport, DriveHint,
+    LimitSource, Location, Scope,
+};
 pub use drives::{Drive, DriveKind, Electrics, InputKind};
 pub use error::PlantError;
 pub use fjm_model::{FjmModel, PlantWorkspace};

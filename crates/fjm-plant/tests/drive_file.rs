@@ -104,9 +104,9 @@ fn joint_table_may_switch_kind() {
 fn urdf_hints_fill_in_and_the_side_file_wins() {
     let text = "[defaults]\nstiffness = 2000.0\nmotor_damping = 0.0\n[joints.elbow]\ngear_ratio = 50\n";
     let hints = vec![
-        DriveHint { joint: "shoulder".into(), rotor_inertia: Some(3e-5), gear_ratio: Some(120.0) },
-        DriveHint { joint: "elbow".into(), rotor_inertia: Some(1e-5), gear_ratio: Some(80.0) },
-        DriveHint { joint: "tool_joint".into(), rotor_inertia: Some(-1.0), gear_ratio: None }, // not movable: ignored
+        DriveHint { joint: "shoulder".into(), rotor_inertia: Some(3e-5), gear_ratio: Some(120.0), effort: None },
+        DriveHint { joint: "elbow".into(), rotor_inertia: Some(1e-5), gear_ratio: Some(80.0), effort: None },
+        DriveHint { joint: "tool_joint".into(), rotor_inertia: Some(-1.0), gear_ratio: None, effort: None }, // not movable: ignored
     ];
     let d = parse_drive_file(text, &planar(), &hints).unwrap();
     assert_eq!((d[0].rotor_inertia, d[0].gear_ratio), (3e-5, Some(120.0)));
@@ -345,8 +345,8 @@ fn duplicate_key_is_a_syntax_error() {
 fn invalid_urdf_hint() {
     let text = "[defaults]\nstiffness = 2000.0\nmotor_damping = 0.0\nrotor_inertia = 1e-5\n";
     let hints = vec![
-        DriveHint { joint: "elbow".into(), rotor_inertia: None, gear_ratio: Some(0.0) },
-        DriveHint { joint: "shoulder".into(), rotor_inertia: None, gear_ratio: Some(10.0) },
+        DriveHint { joint: "elbow".into(), rotor_inertia: None, gear_ratio: Some(0.0), effort: None },
+        DriveHint { joint: "shoulder".into(), rotor_inertia: None, gear_ratio: Some(10.0), effort: None },
     ];
     let e = parse_drive_file(text, &planar(), &hints).unwrap_err();
     assert!(

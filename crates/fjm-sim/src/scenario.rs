@@ -696,7 +696,7 @@ impl LoadedScenario {
         let hints: Vec<DriveHint> = robot
             .drive_hints
             .iter()
-            .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio })
+            .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
             .collect();
         let drives_path = self.drives_path();
         let mut drives = load_drive_file(&drives_path, robot.model.joint_names(), &hints)
