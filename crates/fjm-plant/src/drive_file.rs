@@ -752,9 +752,10 @@ pub fn parse_drive_file_report(toml_text: &str, joint_names: &[String], hints: &
     }
     for g in &groups {
         let members: Vec<usize> = (0..joint_names.len()).filter(|&k| g.members[k]).collect();
-        let unused = g.table.keys_in_order().into_iter().find(|(key, _)| {
-            *key != "kind" && *key != "input" && !members.iter().any(|&k| belongs(key, drives[k].kind, drives[k].input))
-        });
+        let unused =
+            g.table.keys_in_order().into_iter().find(|(key, _)| {
+                *key != "kind" && *key != "input" && !members.iter().any(|&k| belongs(key, drives[k].kind, drives[k].input))
+            });
         if let Some((key, e)) = unused {
             let joints = members
                 .iter()

@@ -137,8 +137,7 @@ fn glob_patterns() {
 #[test]
 fn groups_sit_between_defaults_and_joints_later_wins() {
     // [defaults] without stiffness: a default that every joint overrides is an error.
-    let text = format!(
-        "[defaults]\nrotor_inertia = 2e-5\ngear_ratio = 100.0\nmotor_damping = 2e-5\n
+    let text = "[defaults]\nrotor_inertia = 2e-5\ngear_ratio = 100.0\nmotor_damping = 2e-5\n
 [groups.all]
 joints = [\"*\"]
 stiffness = 3000.0
@@ -155,7 +154,7 @@ stiffness = 400.0
 [joints.gripper]
 stiffness = 50.0
 "
-    );
+    .to_string();
     let d = parse_drive_file(&text, &arm(), &[]).unwrap();
     let ks: Vec<f64> = d.iter().map(|d| d.stiffness).collect();
     assert_eq!(ks, [3000.0, 3000.0, 3000.0, 500.0, 400.0, 50.0]);
@@ -213,7 +212,10 @@ fn group_tables_are_strict() {
     let e = bad("[groups.g]\njoints = [\"elbow\", 3]\n");
     assert!(matches!(&e, DriveError::GroupJoints { .. }) && e.to_string().contains("integer 3"), "{e}");
     let e = bad("[groups.g]\njoints = [\"elbow\"]\nstifness = 1.0\n");
-    assert!(matches!(&e, DriveError::UnknownKey { scope: Scope::Group(g), suggestion: Some(s), .. } if g == "g" && s == "stiffness"), "{e:?}");
+    assert!(
+        matches!(&e, DriveError::UnknownKey { scope: Scope::Group(g), suggestion: Some(s), .. } if g == "g" && s == "stiffness"),
+        "{e:?}"
+    );
     let e = bad("[groups.g]\njoints = [\"elbow\"]\nstiffness = -1.0\n");
     assert!(matches!(&e, DriveError::NonPositive { scope: Scope::Group(_), .. }), "{e:?}");
     let e = bad("[groups]\ng = 1\n");
@@ -244,4 +246,45 @@ fn a_urdf_gear_ratio_of_one_is_flagged() {
     // Lumped drives do not use the URDF ratio: no warning.
     let lumped = "[defaults]\nkind = \"lumped\"\ninput = \"torque\"\ninertia = 0.01\ndamping = 0.1\nstiffness = 10.0\n";
     assert!(parse_drive_file_report(lumped, &joints, &hints).unwrap().warnings.is_empty());
+}
+
+/// The prismatic example of docs/drive-file.md: N = 2π / lead in rad/m, the URDF effort in N.
+#[test]
+fn prismatic_ball_screw_example() {
+    let text = r#"
+[joints.gripper_slide]   # prismatic; 5 mm lead ball screw
+gear_ratio = 1256.637    # N = 2π / 0.005 [rad/m]
+rotor_inertia = 3e-6     # J [kg·m²], motor side
+stiffness = 2.0e5        # Ks [N/m]
+motor_damping = 1e-6     # B [N·m·s/rad], motor side
+link_damping = 5.0       #   [N·s/m], link side
+"#;
+    let r = parse_drive_file_report(text, &names(&["gripper_slide"]), &[hint("gripper_slide", None, Some(100.0))]).unwrap();
+    let d = &r.drives[0];
+    assert!((d.reduction - 0.005 / (2.0 * std::f64::consts::PI)).abs() < 1e-9, "r = lead / 2π in m/rad");
+    let l = d.input_limit.unwrap();
+    assert!((l - 100.0 / 1256.637).abs() < 1e-12 && (l - 0.0796).abs() < 1e-4, "{l}");
+}
+
+/// The groups example of docs/drive-file.md.
+#[test]
+fn groups_doc_example() {
+    let text = format!(
+        "{MOTOR}{}",
+        r#"
+[groups.arm]
+joints = ["*_shoulder_*", "*_elbow_*"]
+rotor_inertia = 1e-4
+stiffness = 5.7e4
+
+[groups.wrist]          # later in the file: wins over `arm` where both match
+joints = ["*_wrist_?", "gripper"]
+rotor_inertia = 1.3e-5
+stiffness = 7.1e3
+"#
+    );
+    let joints = names(&["l_shoulder_pan", "l_elbow_wrist_1", "l_wrist_2", "gripper", "head"]);
+    let d = parse_drive_file(&text, &joints, &[]).unwrap();
+    let ks: Vec<f64> = d.iter().map(|d| d.stiffness).collect();
+    assert_eq!(ks, [5.7e4, 7.1e3, 7.1e3, 7.1e3, 2000.0], "l_elbow_wrist_1 is in both groups: the later wins");
 }

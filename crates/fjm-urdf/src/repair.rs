@@ -76,7 +76,8 @@ pub fn nearest_consistent(i: &Matrix3<f64>) -> (Matrix3<f64>, [f64; 3], [f64; 3]
     let mut order = [0usize, 1, 2];
     order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
     let lam = Vector3::new(eig.eigenvalues[order[0]], eig.eigenvalues[order[1]], eig.eigenvalues[order[2]]);
-    let axes = Matrix3::from_columns(&[eig.eigenvectors.column(order[0]), eig.eigenvectors.column(order[1]), eig.eigenvectors.column(order[2])]);
+    let axes =
+        Matrix3::from_columns(&[eig.eigenvectors.column(order[0]), eig.eigenvectors.column(order[1]), eig.eigenvectors.column(order[2])]);
     let old = [lam[0], lam[1], lam[2]];
     let new = project_moments(old);
     let projected = axes * Matrix3::from_diagonal(&Vector3::from(new)) * axes.transpose();

@@ -495,7 +495,8 @@ fn impossible_inertia_is_refused_by_default_and_repaired_on_request() {
     assert_eq!(r.model.inertia(1).m, good.model.inertia(1).m);
 
     // On a consistent file the option changes nothing.
-    let again = parse_urdf_with(&xml.replace(r#"izz="0.05""#, r#"izz="0.025""#), LoadOptions { repair_inertia: true, ..Default::default() })
-        .unwrap();
+    let again =
+        parse_urdf_with(&xml.replace(r#"izz="0.05""#, r#"izz="0.025""#), LoadOptions { repair_inertia: true, ..Default::default() })
+            .unwrap();
     assert!(again.repaired_inertia.is_empty() && again.warnings.is_empty());
 }
