@@ -31,6 +31,9 @@ pub struct AnalyzeArgs {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+    /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
+    #[arg(long = "repair-inertia")]
+    pub repair_inertia: bool,
 }
 
 /// The designed surface and the linear analysis of the smooth part of the loop.
@@ -54,7 +57,7 @@ fn surface_report(model: &fjm_plant::FjmModel, q: &[f64], kappa: f64) -> Result<
 
 /// Runs `fjm analyze`.
 pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
-    let (_, model) = load_fjm(&args.urdf, &args.drives)?;
+    let (_, model) = load_fjm(&args.urdf, &args.drives, args.repair_inertia)?;
     let n = model.n();
     let q = match &args.q {
         Some(s) => {

@@ -52,6 +52,9 @@ pub struct BenchArgs {
     /// A drive file: also time the plant and the controllers.
     #[arg(long, value_name = "FILE")]
     pub drives: Option<PathBuf>,
+    /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
+    #[arg(long = "repair-inertia")]
+    pub repair_inertia: bool,
 }
 
 /// Median ns per call of the plant and of one step of each controller, on states near the
@@ -248,7 +251,7 @@ pub fn states_file(model: &Model<f64>, states: &States) -> String {
 
 /// Runs `fjm bench`.
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    let robot = fjm_urdf::load_urdf(&args.urdf).map_err(|e| CliError::input(format!("{}: {e}", args.urdf.display())))?;
+    let robot = super::check::load_robot_with(&args.urdf, None, args.repair_inertia)?;
     let model = &robot.model;
     let states = States::random(model.nv(), args.states as usize, args.seed);
     if let Some(path) = &args.dump_states {
@@ -257,7 +260,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let mut results: Vec<(String, f64)> =
         time_algorithms(model, &states, args.batches as usize).into_iter().map(|(n, v)| (n.to_string(), v)).collect();
     if let Some(drives) = &args.drives {
-        let (_, fjm) = super::robot::load_fjm(&args.urdf, drives)?;
+        let (_, fjm) = super::robot::load_fjm(&args.urdf, drives, args.repair_inertia)?;
         results.extend(time_fjm(&fjm, &states, args.batches as usize)?);
     }
     if args.json {

@@ -4,6 +4,11 @@
 //! links and body mass including merged fixed links, total moving mass, drive hints from
 //! `<transmission>`, warnings); exit 2 with one line on stderr naming the culprit otherwise.
 //!
+//! With `--drives FILE`, the drive table says where each input limit came from (the file's
+//! table, or the URDF effort through the gear); the drive file's warnings go to stderr as
+//! `warning: …`. With `--repair-inertia`, physically impossible inertia tensors are replaced
+//! (named on stderr and in the summary's warnings).
+//!
 //! With `--q Q`, also the collision check at Q: the minimum clearance, its pair and the pairs
 //! in contact (shapes from `<collision>`, `--mesh-path` for meshes). With
 //! `--inertia-from-geometry DENSITY`, links without `<inertial>` get mass properties from
@@ -40,32 +45,35 @@ pub struct CheckArgs {
     /// Never check this pair of links (`LINK_A,LINK_B`); repeatable.
     #[arg(long = "disable-pair", value_name = "A,B")]
     pub disable_pairs: Vec<String>,
+    /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
+    #[arg(long = "repair-inertia")]
+    pub repair_inertia: bool,
 }
 
-/// Loads a URDF, turning any error into a one-line bad-input error that names the file.
-pub fn load_robot(path: &Path) -> Result<Robot, CliError> {
-    fjm_urdf::load_urdf(path).map_err(|e| match e {
-        // The message already names the file.
-        UrdfError::Io { .. } => CliError::input(e.to_string()),
-        e => CliError::input(format!("{}: {e}", path.display())),
-    })
-}
-
-/// [`load_robot`], filling missing `<inertial>` from collision shapes at `density` when given.
-pub fn load_robot_with(path: &Path, density: Option<f64>) -> Result<Robot, CliError> {
-    let Some(rho) = density else { return load_robot(path) };
-    if !(rho.is_finite() && rho > 0.0) {
-        return Err(CliError::input(format!("--inertia-from-geometry: density must be positive and finite, got {rho}")));
+/// Loads a URDF, turning any error into a one-line bad-input error that names the file;
+/// filling missing `<inertial>` from collision shapes at `density` when given, and repairing impossible inertia tensors when `repair` (each repair is printed on stderr as
+/// `warning: …`).
+pub fn load_robot_with(path: &Path, density: Option<f64>, repair: bool) -> Result<Robot, CliError> {
+    if let Some(rho) = density {
+        if !(rho.is_finite() && rho > 0.0) {
+            return Err(CliError::input(format!("--inertia-from-geometry: density must be positive and finite, got {rho}")));
+        }
     }
-    fjm_urdf::load_urdf_filling_inertia(path, &|_, c| fjm_collision::inertia_from_geometry(c, rho)).map_err(|e| match e {
+    let fill = density.map(|rho| move |_: &str, c: &[fjm_urdf::LinkCollision]| fjm_collision::inertia_from_geometry(c, rho));
+    let options = fjm_urdf::LoadOptions { fill: fill.as_ref().map(|f| f as fjm_urdf::InertiaFill<'_>), repair_inertia: repair };
+    let robot = fjm_urdf::load_urdf_with(path, options).map_err(|e| match e {
         UrdfError::Io { .. } => CliError::input(e.to_string()),
         e => CliError::input(format!("{}: {e}", path.display())),
-    })
+    })?;
+    for r in &robot.repaired_inertia {
+        eprintln!("warning: {}: {r}", path.display());
+    }
+    Ok(robot)
 }
 
 /// Runs `fjm check`.
 pub fn run(args: &CheckArgs) -> Result<(), CliError> {
-    let robot = load_robot_with(&args.urdf, args.inertia_from_geometry)?;
+    let robot = load_robot_with(&args.urdf, args.inertia_from_geometry, args.repair_inertia)?;
     let q = match &args.q {
         Some(s) => {
             let q = super::parse_vector("--q", s)?;
@@ -76,11 +84,12 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
     };
     let clearance = q.map(|q| collision_summary(&robot, &q, args)).transpose()?;
     if let Some(drives) = &args.drives {
-        let d = fjm_plant::load_drive_file(drives, robot.model.joint_names(), &super::robot::drive_hints(&robot))
+        let report = super::robot::load_drives(&robot, drives)?;
+        let sources = report.limit_sources.clone();
+        let model = fjm_plant::FjmModel::new(robot.model.clone(), report.drives)
             .map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
-        let model = fjm_plant::FjmModel::new(robot.model.clone(), d).map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
         print!("{}", summary(&robot));
-        print!("{}", drive_summary(&model, drives));
+        print!("{}", drive_summary(&model, drives, &sources));
     } else {
         print!("{}", summary(&robot));
     }
@@ -245,20 +254,34 @@ pub fn summary(robot: &Robot) -> String {
     out
 }
 
-/// The drive table printed by `fjm check --drives`: what the plant uses per joint.
-pub fn drive_summary(model: &fjm_plant::FjmModel, path: &Path) -> String {
+/// The drive table printed by `fjm check --drives`: what the plant uses per joint, and where
+/// each input limit came from (`sources`, one per joint; empty: not shown).
+pub fn drive_summary(model: &fjm_plant::FjmModel, path: &Path, sources: &[fjm_plant::LimitSource]) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "drives ({}): every movable joint has a motor, a gearbox and a spring", path.display());
     let _ = writeln!(
         out,
-        "{:<22} {:>8} {:>8} {:>11} {:>11} {:>11} {:>11} {:>11} {:>9}",
+        "{:<22} {:>8} {:>8} {:>11} {:>11} {:>11} {:>11} {:>11} {:>9}  limit from",
         "joint", "input", "N", "J [kg m2]", "Ks [Nm/rad]", "B+b_emf", "b_link", "k_u", "limit"
     );
-    for (name, d) in model.joint_names().iter().zip(model.drives()) {
+    for (k, (name, d)) in model.joint_names().iter().zip(model.drives()).enumerate() {
         let limit = d.input_limit.map_or("-".to_string(), |l| compact(l, 4));
+        let source = sources.get(k).map_or(String::new(), |s| match s {
+            fjm_plant::LimitSource::UrdfEffort { effort } => {
+                use fjm_plant::{DriveKind, InputKind};
+                let through = match (d.kind, d.input) {
+                    (DriveKind::Motor, InputKind::Torque) => " / N",
+                    (DriveKind::Motor, InputKind::Voltage) => " / (N k_u)",
+                    (DriveKind::Lumped, InputKind::Voltage) => " / K1",
+                    (DriveKind::Lumped, InputKind::Torque) => "",
+                };
+                format!("URDF effort {}{through}", compact(*effort, 4))
+            }
+            other => other.to_string(),
+        });
         let _ = writeln!(
             out,
-            "{:<22} {:>8} {:>8} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>9}",
+            "{:<22} {:>8} {:>8} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>9}  {source}",
             name,
             d.input.as_str(),
             compact(1.0 / d.reduction, 3),

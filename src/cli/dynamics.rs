@@ -16,7 +16,7 @@ use fjm_dynamics::{aba, bias, coriolis_matrix, crba, gravity, rnea, Workspace};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use super::check::load_robot;
+use super::check::load_robot_with;
 use super::{expect_len, parse_vector, CliError};
 
 /// Arguments of `fjm dynamics`.
@@ -39,6 +39,9 @@ pub struct DynamicsArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
+    #[arg(long = "repair-inertia")]
+    pub repair_inertia: bool,
 }
 
 /// Everything `fjm dynamics` computes, in output order.
@@ -89,7 +92,7 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
 
 /// Computes the report for `args` (the robot is loaded from `args.urdf`).
 pub fn compute(args: &DynamicsArgs) -> Result<DynamicsReport, CliError> {
-    let robot = load_robot(&args.urdf)?;
+    let robot = load_robot_with(&args.urdf, None, args.repair_inertia)?;
     let model = &robot.model;
     let n = model.nv();
     let q = vector("--q", Some(&args.q), n)?;

@@ -29,11 +29,14 @@ pub struct PlantArgs {
     /// Print JSON (`xdot`, `joint_names`) instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
+    #[arg(long = "repair-inertia")]
+    pub repair_inertia: bool,
 }
 
 /// Runs `fjm plant`.
 pub fn run(args: &PlantArgs) -> Result<(), CliError> {
-    let (_, model) = load_fjm(&args.urdf, &args.drives)?;
+    let (_, model) = load_fjm(&args.urdf, &args.drives, args.repair_inertia)?;
     let n = model.n();
     let x = parse_vector("--x", &args.x)?;
     expect_len("--x", &x, 4 * n)

@@ -2,10 +2,10 @@
 
 use std::path::Path;
 
-use fjm_plant::{load_drive_file, DriveHint, FjmModel};
+use fjm_plant::{load_drive_file_report, DriveFileReport, DriveHint, FjmModel};
 use fjm_urdf::Robot;
 
-use super::check::load_robot;
+use super::check::load_robot_with;
 use super::CliError;
 
 /// The URDF's drive hints in the plant's terms.
@@ -17,12 +17,22 @@ pub fn drive_hints(robot: &Robot) -> Vec<DriveHint> {
         .collect()
 }
 
-/// Loads `urdf` and `drives` into the FJM model; errors are one-line bad-input errors naming
-/// the file.
-pub fn load_fjm(urdf: &Path, drives: &Path) -> Result<(Robot, FjmModel), CliError> {
-    let robot = load_robot(urdf)?;
-    let d = load_drive_file(drives, robot.model.joint_names(), &drive_hints(&robot))
+/// Reads the drive file for `robot`; its warnings (a placeholder gear ratio, …) are printed
+/// on stderr as `warning: …`.
+pub fn load_drives(robot: &Robot, drives: &Path) -> Result<DriveFileReport, CliError> {
+    let report = load_drive_file_report(drives, robot.model.joint_names(), &drive_hints(robot))
         .map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
+    for w in &report.warnings {
+        eprintln!("warning: {}: {w}", drives.display());
+    }
+    Ok(report)
+}
+
+/// Loads `urdf` and `drives` into the FJM model (`repair`: `--repair-inertia`); errors are
+/// one-line bad-input errors naming the file, warnings go to stderr.
+pub fn load_fjm(urdf: &Path, drives: &Path, repair: bool) -> Result<(Robot, FjmModel), CliError> {
+    let robot = load_robot_with(urdf, None, repair)?;
+    let d = load_drives(&robot, drives)?.drives;
     let model = FjmModel::new(robot.model.clone(), d).map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
     Ok((robot, model))
 }

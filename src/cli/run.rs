@@ -34,7 +34,9 @@ pub struct RunArgs {
     pub no_plots: bool,
 }
 
-/// Loads a scenario file, or the embedded default; errors are bad input (exit 2).
+/// Loads a scenario file, or the embedded default; errors are bad input (exit 2). What the
+/// robot and drive files have to say (repaired inertias, a placeholder gear ratio) is printed
+/// on stderr as `warning: …` (a robot that does not load is reported when the run builds).
 pub fn load(path: Option<&Path>) -> Result<LoadedScenario, CliError> {
     let loaded = match path {
         Some(p) => LoadedScenario::from_path(p),
@@ -44,7 +46,11 @@ pub fn load(path: Option<&Path>) -> Result<LoadedScenario, CliError> {
             Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"),
         ),
     };
-    loaded.map_err(|e| CliError::input(e.to_string()))
+    let loaded = loaded.map_err(|e| CliError::input(e.to_string()))?;
+    for w in loaded.robot_warnings().unwrap_or_default() {
+        eprintln!("warning: {w}");
+    }
+    Ok(loaded)
 }
 
 /// Maps a run error to its exit code: 2 for the scenario, 1 for writing.

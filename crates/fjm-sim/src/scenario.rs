@@ -87,6 +87,10 @@ pub struct RobotFiles {
     pub urdf: PathBuf,
     /// The drive file (`docs/drive-file.md`).
     pub drives: PathBuf,
+    /// Replace physically impossible inertia tensors by the nearest consistent ones
+    /// (`fjm_urdf::LoadOptions::repair_inertia`; default false: such a URDF is refused).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub repair_inertia: bool,
 }
 
 /// One value for every joint, or one per joint.
@@ -690,14 +694,36 @@ impl LoadedScenario {
         self.nominal_model_inner().map_err(|e| self.context(e))
     }
 
-    fn nominal_model_inner(&self) -> Result<FjmModel, ScenarioError> {
+    /// The robot as `[robot]` says (`repair_inertia` applied).
+    fn load_robot(&self) -> Result<fjm_urdf::Robot, ScenarioError> {
         let urdf = self.urdf_path();
-        let robot = fjm_urdf::load_urdf(&urdf).map_err(|e| invalid("robot.urdf", format!("cannot load `{}`: {e}", urdf.display())))?;
-        let hints: Vec<DriveHint> = robot
-            .drive_hints
-            .iter()
-            .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
-            .collect();
+        let options = fjm_urdf::LoadOptions { repair_inertia: self.scenario.robot.repair_inertia, ..Default::default() };
+        fjm_urdf::load_urdf_with(&urdf, options).map_err(|e| invalid("robot.urdf", format!("cannot load `{}`: {e}", urdf.display())))
+    }
+
+    /// What loading the robot and its drives has to say: repaired inertias
+    /// (`[robot] repair_inertia`) and the drive file's warnings (a placeholder gear ratio),
+    /// one line each naming the file.
+    ///
+    /// # Errors
+    /// As [`LoadedScenario::nominal_model`].
+    pub fn robot_warnings(&self) -> Result<Vec<String>, ScenarioError> {
+        let inner = || {
+            let robot = self.load_robot()?;
+            let urdf = self.urdf_path();
+            let mut out: Vec<String> = robot.repaired_inertia.iter().map(|r| format!("{}: {r}", urdf.display())).collect();
+            let drives_path = self.drives_path();
+            let report = fjm_plant::load_drive_file_report(&drives_path, robot.model.joint_names(), &hints_of(&robot))
+                .map_err(|e| invalid("robot.drives", format!("`{}`: {e}", drives_path.display())))?;
+            out.extend(report.warnings.iter().map(|w| format!("{}: {w}", drives_path.display())));
+            Ok(out)
+        };
+        inner().map_err(|e| self.context(e))
+    }
+
+    fn nominal_model_inner(&self) -> Result<FjmModel, ScenarioError> {
+        let robot = self.load_robot()?;
+        let hints = hints_of(&robot);
         let drives_path = self.drives_path();
         let mut drives = load_drive_file(&drives_path, robot.model.joint_names(), &hints)
             .map_err(|e| invalid("robot.drives", format!("`{}`: {e}", drives_path.display())))?;
@@ -720,8 +746,7 @@ impl LoadedScenario {
     pub fn collision_monitor(&self) -> Result<Option<CollisionMonitor>, ScenarioError> {
         let Some(spec) = &self.scenario.collision else { return Ok(None) };
         let inner = || {
-            let urdf = self.urdf_path();
-            let robot = fjm_urdf::load_urdf(&urdf).map_err(|e| invalid("robot.urdf", format!("cannot load `{}`: {e}", urdf.display())))?;
+            let robot = self.load_robot()?;
             let paths = spec.mesh_paths.iter().map(|p| self.base_dir.join(p)).collect();
             let srdf = spec.srdf.as_ref().map(|p| self.base_dir.join(p));
             CollisionMonitor::new(&robot, spec, paths, srdf.as_deref()).map(Some).map_err(|(key, message)| invalid(key, message))
@@ -839,6 +864,15 @@ pub(crate) fn needs_error(t: &Term) -> bool {
         Term::Sum { terms } => terms.iter().any(needs_error),
         _ => false,
     }
+}
+
+/// The URDF's drive hints in the plant's terms.
+fn hints_of(robot: &fjm_urdf::Robot) -> Vec<DriveHint> {
+    robot
+        .drive_hints
+        .iter()
+        .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
+        .collect()
 }
 
 #[cfg(test)]
