@@ -1,7 +1,7 @@
 //! The shipped robots as a user loads them (URDF + drive file): the rigid identities on each,
 //! and the paper's rotary flexible joint against its closed form (54).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use fjm::dynamics::random::SplitMix64;
 use fjm::dynamics::{aba, coriolis_matrix, crba, gravity, rnea, Workspace};

@@ -22,7 +22,7 @@ fn repo() -> PathBuf {
 const TRACKING: &[&str] = &["ur10", "ur3", "xarm7", "z1", "talos_arm", "baxter"];
 
 fn shortened(path: &str, duration: f64) -> LoadedScenario {
-    let loaded = LoadedScenario::from_path(&repo().join(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let loaded = LoadedScenario::from_path(repo().join(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
     let mut sc = loaded.scenario.clone();
     sc.timing.duration = duration;
     loaded.with_scenario(sc)
@@ -57,7 +57,7 @@ fn vendor_robots_track_with_default_gains() {
                 }
                 if let Some(d) = divergence {
                     f.push(format!("{path}: {d}"));
-                } else if !(rms <= *target) {
+                } else if rms.is_nan() || rms > *target {
                     f.push(format!("{path}: link RMS after 2 s = {rms:.3e} > {target:.0e}"));
                 }
             });

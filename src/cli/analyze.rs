@@ -53,7 +53,7 @@ fn surface_report(model: &fjm_plant::FjmModel, q: &[f64], args: &AnalyzeArgs, ts
     if !(args.kappa.is_finite() && args.kappa > 0.0) {
         return Err(CliError::input(format!("--kappa: must be > 0, got {}", args.kappa)));
     }
-    if !(args.pole_limit > 0.0) {
+    if args.pole_limit.is_nan() || args.pole_limit <= 0.0 {
         return Err(CliError::input(format!("--pole-limit: must be > 0 (inf: none), got {}", args.pole_limit)));
     }
     let spec = SurfaceSpec::Scaled { kappa: args.kappa, pole_limit: args.pole_limit };

@@ -119,12 +119,12 @@ impl Controller for BlSmc {
     fn compute(&mut self, _t: f64, x: &[f64], reference: &ReferenceSample<'_>, _z: &[f64], u: &mut [f64], _zdot: &mut [f64]) {
         let n = self.nominal.n();
         self.nominal.drift(&mut self.ws, x, &mut self.fnom);
-        for k in 0..4 * n {
-            self.v[k] = self.t_scale[k] * (x[k] - reference.x_des[k]);
+        for (k, v) in self.v.iter_mut().enumerate() {
+            *v = self.t_scale[k] * (x[k] - reference.x_des[k]);
         }
         self.s.gemv(1.0, &self.c, &self.v, 0.0);
-        for k in 0..4 * n {
-            self.v[k] = self.t_scale[k] * (self.fnom[k] - reference.xdot_des[k]);
+        for (k, v) in self.v.iter_mut().enumerate() {
+            *v = self.t_scale[k] * (self.fnom[k] - reference.xdot_des[k]);
         }
         self.w.gemv(1.0, &self.c, &self.v, 0.0);
         let limits = self.nominal.input_limits();

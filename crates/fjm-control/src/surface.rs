@@ -11,9 +11,9 @@
 //! a = Ks (D⁻¹)_ii,   g = (D⁻¹ ∂g/∂q)_ii,   β = b_l (D⁻¹)_ii
 //! ```
 //!
-//! whose characteristic polynomial is `λ³ + (β + c2) λ² + (β c2 + a c3 + a + g) λ + (a + g) c2
-//! + a c1`; matching it to the wanted poles gives `c1, c2, c3` in closed form
-//! ([`place_joint`]). `(D⁻¹)_ii` rather than `1/D_ii`: a joint's spring sees the inertia with
+//! whose characteristic polynomial is
+//! `λ³ + (β + c2) λ² + (β c2 + a c3 + a + g) λ + (a + g) c2 + a c1`; matching it to the wanted
+//! poles gives `c1, c2, c3` in closed form ([`place_joint`]). `(D⁻¹)_ii` rather than `1/D_ii`: a joint's spring sees the inertia with
 //! the other links free to move, which on a chain with aligned axes is up to 10× smaller.
 //!
 //! **Pole limit.** A pole is only as fast as the controller's sampling allows. The default
@@ -32,6 +32,11 @@ use nalgebra::{Complex, DMatrix};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ControlError;
+
+/// The diagonals of C1…C4.
+type Diagonals = [Vec<f64>; 4];
+/// Three poles of one joint.
+type Poles = [Complex<f64>; 3];
 
 /// The default pole limit `max |λ| · Ts` of [`SurfaceSpec::Scaled`].
 pub const DEFAULT_POLE_LIMIT: f64 = 0.25;
@@ -286,7 +291,7 @@ pub fn design_surface(
                     reason: format!("must lie in (0, 1e6], got {kappa}"),
                 });
             }
-            if !(*pole_limit > 0.0) {
+            if pole_limit.is_nan() || *pole_limit <= 0.0 {
                 return Err(ControlError::InvalidParameter {
                     name: "surface.pole_limit".into(),
                     reason: format!("must be > 0 (inf: no limit), got {pole_limit}"),
@@ -298,7 +303,7 @@ pub fn design_surface(
             };
             pole_limit_rad_s = target;
             let mut cap = target.unwrap_or(f64::INFINITY);
-            let mut best: Option<(f64, [Vec<f64>; 4], Vec<[Complex<f64>; 3]>)> = None;
+            let mut best: Option<(f64, Diagonals, Vec<Poles>)> = None;
             // Lower the cap until the coupled zero dynamics at every configuration are stable
             // and meet the limit; keep the least-bad design if none does.
             for _ in 0..40 {
