@@ -19,7 +19,7 @@ fn repo() -> PathBuf {
 }
 
 /// The robots whose default design the check accepts, and the targets they must meet.
-const TRACKING: &[&str] = &["ur10", "ur3", "xarm7", "z1", "talos_arm", "baxter"];
+const TRACKING: &[&str] = &["ur10", "ur3", "kinova", "xarm7", "z1", "talos_arm", "baxter"];
 
 fn shortened(path: &str, duration: f64) -> LoadedScenario {
     let loaded = LoadedScenario::from_path(repo().join(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
@@ -144,8 +144,8 @@ fn analyze_reports_the_sampled_verdict_fast_on_a_19_dof_tree() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let sm = &v["surface"]["sampled"];
     assert_eq!(sm["verdict"], "stable");
-    assert!(sm["fastest_continuous_ts"].as_f64().unwrap() <= 0.25 * (1.0 + 1e-6), "{sm}");
-    assert!(v["surface"]["zero_dynamics_max_abs"].as_f64().unwrap() * 1e-4 <= 0.25 * (1.0 + 1e-6));
+    assert!(sm["fastest_continuous_ts"].as_f64().unwrap() <= fjm::control::DEFAULT_POLE_LIMIT * (1.0 + 1e-6), "{sm}");
+    assert!(v["surface"]["zero_dynamics_max_abs"].as_f64().unwrap() * 1e-4 <= fjm::control::DEFAULT_POLE_LIMIT * (1.0 + 1e-6));
     // Generous for a debug build on a loaded 2-core machine; the release binary takes 0.14 s.
     assert!(wall < 20.0, "analyze took {wall:.1} s");
 }

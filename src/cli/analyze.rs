@@ -30,7 +30,7 @@ pub struct AnalyzeArgs {
     /// κ of the surface design (default 2.5, as the RAFSMC default).
     #[arg(long, default_value_t = 2.5, allow_hyphen_values = true)]
     pub kappa: f64,
-    /// Pole limit max |λ|·Ts of the surface design (default 0.25, as the RAFSMC default;
+    /// Pole limit max |λ|·Ts of the surface design (default 0.4, as the RAFSMC default;
     /// `inf` for none).
     #[arg(long, default_value_t = fjm_control::DEFAULT_POLE_LIMIT, allow_hyphen_values = true)]
     pub pole_limit: f64,

@@ -49,6 +49,7 @@
 
 mod inertia;
 mod mesh;
+pub mod penetration;
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -579,7 +580,19 @@ pub fn signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape)
     }
     match query::contact(p1, s1.as_ref(), p2, s2.as_ref(), 0.0).expect("parry supports contact between these convex shapes") {
         Some(c) => c.dist.min(0.0),
-        None => 0.0,
+        // parry's EPA failed (it does on some deep box–box and hull overlaps): never a silent 0,
+        // the support-function signed distance instead (penetration.rs).
+        None => {
+            // First parry again on the pair turned by 1e-9 rad (EPA fails on degenerate
+            // configurations; the depth moves by ~1e-9 × the shape size), then the search.
+            for axis in [Vector::X, Vector::Y, Vector::Z] {
+                let turned = Pose::from_rotation(Rotation::from_scaled_axis(axis * 1e-9)) * *p2;
+                if let Ok(Some(c)) = query::contact(p1, s1.as_ref(), &turned, s2.as_ref(), 0.0) {
+                    return c.dist.min(0.0);
+                }
+            }
+            penetration::support_signed_distance(p1, s1, p2, s2).min(0.0)
+        }
     }
 }
 

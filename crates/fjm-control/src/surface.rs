@@ -20,7 +20,7 @@
 //! [`SurfaceSpec::Scaled`] places joint i's poles at `w_i = min(κ ω_i, w_max)` in a
 //! third-order Butterworth pattern (`ω_i = √(a_i)`, the joint's frequency), and with a control
 //! period Ts lowers `w_max` from `pole_limit / Ts` until the **coupled** zero dynamics (all
-//! joints, full D⁻¹ and ∂g/∂q, eigenvalues by faer) have `max |λ| · Ts ≤ pole_limit` (0.25 by
+//! joints, full D⁻¹ and ∂g/∂q, eigenvalues by faer) have `max |λ| · Ts ≤ pole_limit` (0.4 by
 //! default), at `q` and at every configuration of `along` (samples of the reference: the
 //! inertia a joint sees changes along a motion, by 4× on a light arm), and are stable there.
 //! Measured on vendor arms, the sampled loop diverges once `max |λ| · Ts` exceeds about 1
@@ -39,7 +39,7 @@ type Diagonals = [Vec<f64>; 4];
 type Poles = [Complex<f64>; 3];
 
 /// The default pole limit `max |λ| · Ts` of [`SurfaceSpec::Scaled`].
-pub const DEFAULT_POLE_LIMIT: f64 = 0.25;
+pub const DEFAULT_POLE_LIMIT: f64 = 0.4;
 
 fn default_pole_limit() -> f64 {
     DEFAULT_POLE_LIMIT
@@ -52,7 +52,7 @@ pub enum SurfaceSpec {
     /// Zero-dynamics poles a multiple `kappa` of each joint's frequency `ω_i = √(Ks_i (D⁻¹)_ii)`
     /// in a third-order Butterworth pattern `w_i {−1, −½ ± j√3/2}`, `w_i = min(κ ω_i, w_max)`,
     /// `w_max` such that the coupled zero dynamics have `max |λ| Ts ≤ pole_limit` (the default:
-    /// κ = 2.5, pole_limit = 0.25).
+    /// κ = 2.5, pole_limit = 0.4).
     Scaled {
         /// Multiple of the joint frequency.
         kappa: f64,

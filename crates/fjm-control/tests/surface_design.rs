@@ -82,7 +82,7 @@ fn the_pole_limit_holds_on_the_coupled_zero_dynamics() {
         for qq in std::iter::once(q.to_vec()).chain(along.iter().cloned()) {
             let zd = coupled_zero_dynamics(&link_rows(&model, &qq), &diag).unwrap();
             let fastest = zd.iter().map(|l| l.norm()).fold(0.0, f64::max);
-            assert!(fastest * ts <= 0.25 * (1.0 + 1e-9), "{rate} Hz at {qq:?}: |λ| Ts = {}", fastest * ts);
+            assert!(fastest * ts <= fjm_control::DEFAULT_POLE_LIMIT * (1.0 + 1e-9), "{rate} Hz at {qq:?}: |λ| Ts = {}", fastest * ts);
             assert!(zd.iter().all(|l| l.re < 0.0), "{rate} Hz at {qq:?}: {zd:?}");
         }
     }

@@ -31,7 +31,7 @@ pub fn reference_configurations(reference: &mut dyn fjm_control::Reference, cloc
 }
 
 /// The design target for suggested fixes: `|λ| Ts` of the fastest closed-loop mode.
-const FIX_TARGET: f64 = 0.25;
+const FIX_TARGET: f64 = fjm_control::DEFAULT_POLE_LIMIT;
 
 /// The check's result, with a suggested fix when it did not pass.
 #[derive(Clone, Debug, PartialEq, Serialize)]
