@@ -125,36 +125,19 @@ fn baselines_run_and_converge_nominal() {
 /// reference from a 0.2 rad offset.
 #[test]
 fn rafsmc_tracks_a_single_flexible_link() {
-    use fjm_dynamics::{JointSpec, JointType, LinkInertia, ModelBuilder};
+    use fjm_dynamics::LinkInertia;
     use fjm_plant::{Drive, Electrics};
     use nalgebra::{Matrix3, Vector3};
     let (m, h, jarm) = (0.1, 0.15, 0.00352);
-    let mut b = ModelBuilder::new();
-    b.add_link("base", None).unwrap();
-    b.add_link(
-        "arm",
-        Some(LinkInertia {
-            mass: m,
-            com: Vector3::new(0.0, 0.0, h),
-            inertia: Matrix3::from_diagonal(&Vector3::new(jarm - m * h * h, jarm - m * h * h, 1e-5)),
-        }),
-    )
-    .unwrap();
-    b.add_joint(JointSpec {
-        name: "arm_joint".into(),
-        kind: JointType::Revolute,
-        parent: "base".into(),
-        child: "arm".into(),
-        origin_rotation: Matrix3::identity(),
-        origin_position: Vector3::zeros(),
-        axis: Vector3::x(),
-        limits: None,
-    })
-    .unwrap();
+    let rigid = common::one_link(LinkInertia {
+        mass: m,
+        com: Vector3::new(0.0, 0.0, h),
+        inertia: Matrix3::from_diagonal(&Vector3::new(jarm - m * h * h, jarm - m * h * h, 1e-5)),
+    });
     let e =
         Electrics { torque_constant: 0.00767, back_emf_constant: 0.00767, resistance: 2.4, motor_efficiency: 0.84, gear_efficiency: 0.89 };
     let drive = Drive::lumped_voltage(0.0023, 0.07, 1.2485, 0.004, 70.0, e);
-    let nominal = FjmModel::new(b.build().unwrap(), vec![drive]).unwrap();
+    let nominal = FjmModel::new(rigid, vec![drive]).unwrap();
     let traj = fjm_control::LinkTrajectory::Signals {
         joints: vec![fjm_control::Signal::Sine { amplitude: 0.8, omega: 0.5, phase: 0.0, offset: 0.0 }],
     };

@@ -9,37 +9,20 @@ use fjm_control::{
     coupled_zero_dynamics, design_surface, link_rows, numerical_law, sampled_loop_check, Controller, PdConfig, PdGravity, Rafsmc,
     RafsmcConfig, ReferenceSample, SurfaceSpec, Verdict,
 };
-use fjm_dynamics::{JointSpec, JointType, LinkInertia, ModelBuilder};
+use fjm_dynamics::LinkInertia;
 use fjm_plant::{Drive, FjmModel, PlantWorkspace};
 use nalgebra::{Complex, Matrix3, Vector3};
 
 /// One link swinging in a vertical plane (gravity acts: at q ≠ 0 the gravity stiffness is
 /// m g h cos q), a soft geared drive.
 fn pendulum() -> FjmModel {
-    let mut b = ModelBuilder::new();
-    b.add_link("base", None).unwrap();
     let (m, l) = (0.8, 0.3);
-    b.add_link(
-        "arm",
-        Some(LinkInertia {
-            mass: m,
-            com: Vector3::new(0.0, l / 2.0, 0.0),
-            inertia: Matrix3::from_diagonal(&Vector3::new(m * l * l / 12.0, 1e-6, m * l * l / 12.0)),
-        }),
-    )
-    .unwrap();
-    b.add_joint(JointSpec {
-        name: "pivot".into(),
-        kind: JointType::Revolute,
-        parent: "base".into(),
-        child: "arm".into(),
-        origin_rotation: Matrix3::identity(),
-        origin_position: Vector3::zeros(),
-        axis: Vector3::x(),
-        limits: None,
-    })
-    .unwrap();
-    FjmModel::new(b.build().unwrap(), vec![Drive::motor_torque(1e-5, 50.0, 5.0, 1e-5, 0.01)]).unwrap()
+    let rigid = common::one_link(LinkInertia {
+        mass: m,
+        com: Vector3::new(0.0, l / 2.0, 0.0),
+        inertia: Matrix3::from_diagonal(&Vector3::new(m * l * l / 12.0, 1e-6, m * l * l / 12.0)),
+    });
+    FjmModel::new(rigid, vec![Drive::motor_torque(1e-5, 50.0, 5.0, 1e-5, 0.01)]).unwrap()
 }
 
 fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {

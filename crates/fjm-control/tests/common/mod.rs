@@ -31,6 +31,25 @@ pub fn planar2(mass_scale: f64) -> fjm_dynamics::Model<f64> {
     b.build().unwrap()
 }
 
+/// One link on a revolute joint about x at the base, with the given mass properties.
+pub fn one_link(inertia: LinkInertia) -> fjm_dynamics::Model<f64> {
+    let mut b = ModelBuilder::new();
+    b.add_link("base", None).unwrap();
+    b.add_link("arm", Some(inertia)).unwrap();
+    b.add_joint(JointSpec {
+        name: "arm_joint".into(),
+        kind: JointType::Revolute,
+        parent: "base".into(),
+        child: "arm".into(),
+        origin_rotation: Matrix3::identity(),
+        origin_position: Vector3::zeros(),
+        axis: Vector3::x(),
+        limits: None,
+    })
+    .unwrap();
+    b.build().unwrap()
+}
+
 pub fn drives(ks_scale: f64, damping_scale: f64) -> Vec<Drive> {
     (0..2).map(|_| Drive::motor_torque(2e-5, 100.0, 2000.0 * ks_scale, 2e-5 * damping_scale, 0.05 * damping_scale)).collect()
 }
