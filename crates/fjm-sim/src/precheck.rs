@@ -167,8 +167,15 @@ fn invalid(message: String) -> ScenarioError {
 /// # Errors
 /// As [`LoadedScenario::build`].
 pub fn precheck(loaded: &LoadedScenario) -> Result<Precheck, ScenarioError> {
-    let mut sim = loaded.build()?;
-    let qs = instants(&mut sim);
+    precheck_built(loaded, &mut loaded.build()?)
+}
+
+/// [`precheck`] on a simulation already built from `loaded` (nothing is built twice).
+///
+/// # Errors
+/// As [`check_simulation`].
+pub fn precheck_built(loaded: &LoadedScenario, sim: &mut Simulation) -> Result<Precheck, ScenarioError> {
+    let qs = instants(sim);
     let ts = sim.clock.ts;
     let nominal = sim.nominal.clone();
     let (report, t) = worst(&nominal, sim.controller.as_mut(), &qs, ts)?;

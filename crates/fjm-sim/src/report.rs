@@ -9,8 +9,8 @@ use crate::collision::CollisionSummary;
 use crate::metrics::{compute, Metrics, MetricsOptions};
 use crate::output::{write_json, write_trajectory};
 use crate::plot::{plot_run, PlotError};
-use crate::precheck::{precheck, Precheck};
-use crate::run::{Clock, Divergence, Record};
+use crate::precheck::{precheck_built, Precheck};
+use crate::run::{Clock, Divergence, Record, Simulation};
 use crate::scenario::{LoadedScenario, Scenario, ScenarioError};
 
 /// `"ok"` or `"diverged"`.
@@ -172,7 +172,11 @@ pub struct Evaluation {
 /// # Errors
 /// [`ScenarioError`] when it cannot be built.
 pub fn evaluate_with_collision(loaded: &LoadedScenario) -> Result<Evaluation, ScenarioError> {
-    let mut sim = loaded.build()?;
+    evaluate_built(loaded, loaded.build()?)
+}
+
+/// [`evaluate_with_collision`] on a simulation already built from `loaded`.
+fn evaluate_built(loaded: &LoadedScenario, mut sim: Simulation) -> Result<Evaluation, ScenarioError> {
     let mut monitor = loaded.collision_monitor()?;
     let start = Instant::now();
     let result = sim.run_with_collision(monitor.as_mut());
@@ -226,11 +230,12 @@ fn rel(dir: &Path, p: &Path) -> String {
 /// the results cannot be written.
 pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunReport, SimError> {
     let sc = &loaded.scenario;
-    let pre = precheck(loaded)?;
+    let mut sim = loaded.build()?;
+    let pre = precheck_built(loaded, &mut sim)?;
     if !pre.passed() && !opts.force {
         return Err(SimError::Precheck(Box::new(pre)));
     }
-    let Evaluation { record, metrics, divergence, clock, wall_time_s: wall, collision } = evaluate_with_collision(loaded)?;
+    let Evaluation { record, metrics, divergence, clock, wall_time_s: wall, collision } = evaluate_built(loaded, sim)?;
     let dir = &opts.out_dir;
     std::fs::create_dir_all(dir).map_err(|e| SimError::Io(format!("{}: {e}", dir.display())))?;
     let io = |e: std::io::Error| SimError::Io(e.to_string());
