@@ -11,11 +11,11 @@
 //! panel's range is not set by a spike at the start (the title says when it is clipped); in
 //! the compare overlays a diverged run is marked and the axes follow the others.
 //!
-//! Text needs a TrueType font (plotters' `ab_glyph` backend has none built in). It is
-//! searched once: `$FJM_FONT`, then the usual DejaVu / Liberation / FreeFont paths, then any
-//! `.ttf` under `/usr/share/fonts`. Without one (or with `FJM_FONT=none`) the plots are drawn
-//! without captions, tick labels and legends, each panel framed, with the zero line
-//! ([`fonts_available`] says which).
+//! Text needs a TrueType font (plotters' `ab_glyph` backend has none built in): fjm ships
+//! DejaVu Sans (`assets/DejaVuSans.ttf`, its licence beside it) inside the binary, so labels
+//! are drawn on a bare machine. `$FJM_FONT` names another `.ttf` to use instead; with
+//! `FJM_FONT=none` the plots are drawn without captions, tick labels and legends, each panel
+//! framed, with the zero line ([`fonts_available`] says which).
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -40,58 +40,24 @@ pub struct PlotError {
 
 static FONT: OnceLock<bool> = OnceLock::new();
 
-fn font_candidates() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = [
-        "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-        "/usr/share/fonts/TTF/DejaVuSans.ttf",
-        "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-        "/usr/share/fonts/dejavu-sans-fonts/DejaVuSans.ttf",
-        "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-        "/usr/share/fonts/liberation/LiberationSans-Regular.ttf",
-        "/usr/share/fonts/truetype/freefont/FreeSans.ttf",
-        "/Library/Fonts/Arial.ttf",
-        "C:\\Windows\\Fonts\\arial.ttf",
-    ]
-    .iter()
-    .map(PathBuf::from)
-    .collect();
-    // Any .ttf under /usr/share/fonts, two levels deep.
-    if let Ok(rd) = std::fs::read_dir("/usr/share/fonts") {
-        for e in rd.flatten() {
-            let p = e.path();
-            let sub: Vec<PathBuf> =
-                std::fs::read_dir(&p).map(|r| r.flatten().map(|e| e.path()).collect()).unwrap_or_else(|_| vec![p.clone()]);
-            for q in sub {
-                let inner: Vec<PathBuf> = if q.is_dir() {
-                    std::fs::read_dir(&q).map(|r| r.flatten().map(|e| e.path()).collect()).unwrap_or_default()
-                } else {
-                    vec![q]
-                };
-                v.extend(inner.into_iter().filter(|f| f.extension().is_some_and(|x| x.eq_ignore_ascii_case("ttf"))));
-            }
-        }
-    }
-    v
-}
+/// DejaVu Sans 2.37 (Bitstream Vera licence with the DejaVu changes: free to embed and
+/// redistribute; `assets/DejaVuSans-LICENSE.txt`).
+static EMBEDDED_FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
-/// Registers a TrueType font with plotters once; false if none was found.
+/// Registers the font with plotters once (the embedded DejaVu Sans, or `$FJM_FONT`); false only
+/// with `FJM_FONT=none`.
 pub fn fonts_available() -> bool {
     *FONT.get_or_init(|| {
-        let env = std::env::var("FJM_FONT").ok();
-        if env.as_deref() == Some("none") {
-            return false;
-        }
-        let mut candidates: Vec<PathBuf> = env.into_iter().map(PathBuf::from).collect();
-        candidates.extend(font_candidates());
-        for p in candidates {
-            if let Ok(bytes) = std::fs::read(&p) {
-                let leaked: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                if plotters::style::register_font("sans-serif", FontStyle::Normal, leaked).is_ok() {
-                    return true;
-                }
-            }
-        }
-        false
+        let bytes: &'static [u8] = match std::env::var("FJM_FONT").ok().as_deref() {
+            Some("none") => return false,
+            Some(path) => match std::fs::read(path) {
+                Ok(b) => Box::leak(b.into_boxed_slice()),
+                Err(_) => EMBEDDED_FONT,
+            },
+            None => EMBEDDED_FONT,
+        };
+        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
+            || plotters::style::register_font("sans-serif", FontStyle::Normal, EMBEDDED_FONT).is_ok()
     })
 }
 
@@ -700,6 +666,14 @@ pub fn plot_compare(dir: &Path, runs: &[CompareRun<'_>], title: &str) -> Result<
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_shipped_font_registers_without_any_system_font() {
+        if std::env::var("FJM_FONT").is_err() {
+            assert!(fonts_available(), "the embedded DejaVu Sans must register");
+            assert!(EMBEDDED_FONT.len() > 100_000 && &EMBEDDED_FONT[..4] == [0, 1, 0, 0], "a TrueType file");
+        }
+    }
     use super::*;
 
     #[test]
