@@ -123,3 +123,29 @@ fn check_srdf_disables_its_pairs() {
     assert_eq!(o.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn check_json_reports_clearance_and_contacts_at_full_precision_with_the_shipped_srdf() {
+    let srdf = format!("{}/robots/panda/panda.srdf", env!("CARGO_MANIFEST_DIR"));
+    // Folded: link4–link6 interpenetrate (disabled by the shipped SRDF); without it, a contact.
+    let q = "0,-0.785,0,-2.356,0,1.571,0.785";
+    let o = fjm(&["check", &robot("panda"), "--q", q, "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let c = &v["collision"];
+    assert_eq!(c["in_collision"], true, "{c}");
+    let contact = &c["contacts"][0];
+    assert_eq!(contact["links"], serde_json::json!(["panda_link4", "panda_link6"]), "{c}");
+    let depth = contact["depth"].as_f64().unwrap();
+    assert!(depth > 0.01 && depth < 0.05, "{depth}");
+    // More digits than the text report's six decimals.
+    assert!(contact["depth"].to_string().len() > 10, "{}", contact["depth"]);
+    assert!(c["min_clearance"].as_f64().unwrap() < 0.0);
+    // The shipped SRDF parses and removes that pair.
+    let o = fjm(&["check", &robot("panda"), "--q", q, "--srdf", &srdf, "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["collision"]["in_collision"], false, "{}", v["collision"]);
+    assert_eq!(v["collision"]["pairs_checked"], 49);
+    assert!(v["collision"]["min_clearance"].as_f64().unwrap() > 0.0);
+}

@@ -48,6 +48,10 @@ pub struct CheckArgs {
     /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
     #[arg(long = "repair-inertia")]
     pub repair_inertia: bool,
+    /// Print the report as JSON (robot, and with --q the collision report: clearance, closest
+    /// pair, contacts with depths, at full f64 precision).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Loads a URDF, turning any error into a one-line bad-input error that names the file;
@@ -82,7 +86,25 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
         }
         None => None,
     };
-    let clearance = q.map(|q| collision_summary(&robot, &q, args)).transpose()?;
+    let report = q.as_ref().map(|q| collision_report(&robot, q, args)).transpose()?;
+    if args.json {
+        let mut v = serde_json::json!({
+            "robot": robot.name,
+            "nv": robot.model.nv(),
+            "joints": robot.model.joint_names(),
+        });
+        if let Some(drives) = &args.drives {
+            let rep = super::robot::load_drives(&robot, drives)?;
+            fjm_plant::FjmModel::new(robot.model.clone(), rep.drives).map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
+            v["drives"] = serde_json::json!(drives.display().to_string());
+        }
+        if let (Some(r), Some(q)) = (&report, &q) {
+            v["collision"] = r.json(q);
+        }
+        println!("{v}");
+        return Ok(());
+    }
+    let clearance = q.as_ref().zip(report.as_ref()).map(|(q, r)| r.text(q));
     if let Some(drives) = &args.drives {
         let report = super::robot::load_drives(&robot, drives)?;
         let sources = report.limit_sources.clone();
@@ -99,8 +121,65 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The collision part of `fjm check --q`: shapes, pairs, minimum clearance and contacts.
-fn collision_summary(robot: &Robot, q: &[f64], args: &CheckArgs) -> Result<String, CliError> {
+/// The collision check of `fjm check --q`, for the text and the JSON report.
+struct CollisionReport {
+    shapes: usize,
+    links: usize,
+    pairs: usize,
+    min_clearance: Option<(f64, String, String)>,
+    contacts: Vec<(String, String, f64)>,
+    warnings: Vec<String>,
+}
+
+impl CollisionReport {
+    fn text(&self, q: &[f64]) -> String {
+        let mut out = String::new();
+        let q_text: Vec<String> = q.iter().map(|x| compact(*x, 6)).collect();
+        let _ = writeln!(out, "collision at q = [{}]:", q_text.join(", "));
+        let _ = writeln!(
+            out,
+            "  {} shapes on {} links, {} pairs checked (adjacent bodies and disabled pairs skipped)",
+            self.shapes, self.links, self.pairs
+        );
+        match &self.min_clearance {
+            Some((d, a, b)) => {
+                let _ = writeln!(out, "  minimum clearance: {d:.6} m between `{a}` and `{b}`");
+            }
+            None => {
+                let _ = writeln!(out, "  minimum clearance: none (no pair to check)");
+            }
+        }
+        if self.contacts.is_empty() {
+            let _ = writeln!(out, "  in collision: no");
+        } else {
+            let _ = writeln!(out, "  in collision ({} pairs):", self.contacts.len());
+            for (a, b, depth) in &self.contacts {
+                let _ = writeln!(out, "    `{a}` - `{b}`: penetration depth {depth:.6} m");
+            }
+        }
+        for w in &self.warnings {
+            let _ = writeln!(out, "  warning: {w}");
+        }
+        out
+    }
+
+    fn json(&self, q: &[f64]) -> serde_json::Value {
+        serde_json::json!({
+            "q": q,
+            "shapes": self.shapes,
+            "links_with_shapes": self.links,
+            "pairs_checked": self.pairs,
+            "min_clearance": self.min_clearance.as_ref().map(|c| c.0),
+            "closest_pair": self.min_clearance.as_ref().map(|c| [c.1.clone(), c.2.clone()]),
+            "in_collision": !self.contacts.is_empty(),
+            "contacts": self.contacts.iter().map(|(a, b, d)| serde_json::json!({ "links": [a, b], "depth": d })).collect::<Vec<_>>(),
+            "warnings": self.warnings,
+        })
+    }
+}
+
+/// Runs the collision check at `q`: shapes, pairs, minimum clearance and contacts.
+fn collision_report(robot: &Robot, q: &[f64], args: &CheckArgs) -> Result<CollisionReport, CliError> {
     use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace};
     let opts = CollisionOptions { mesh_paths: args.mesh_paths.clone() };
     let mut cm = CollisionModel::new(robot, &opts).map_err(|e| CliError::input(e.to_string()))?;
@@ -116,38 +195,26 @@ fn collision_summary(robot: &Robot, q: &[f64], args: &CheckArgs) -> Result<Strin
     }
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
     let c = cm.check(&robot.model, &mut ws, q);
-    let mut out = String::new();
-    let q_text: Vec<String> = q.iter().map(|x| compact(*x, 6)).collect();
-    let _ = writeln!(out, "collision at q = [{}]:", q_text.join(", "));
-    let _ = writeln!(
-        out,
-        "  {} shapes on {} links, {} pairs checked (adjacent bodies and disabled pairs skipped)",
-        cm.n_shapes(),
-        cm.links_with_shapes().len(),
-        cm.n_pairs()
-    );
-    match c.closest {
-        Some(p) => {
-            let (a, b) = cm.pair_names(p);
-            let _ = writeln!(out, "  minimum clearance: {:.6} m between `{a}` and `{b}`", c.min_clearance);
-        }
-        None => {
-            let _ = writeln!(out, "  minimum clearance: none (no pair to check)");
-        }
-    }
-    if c.in_contact() {
-        let _ = writeln!(out, "  in collision ({} pairs):", c.n_contacts);
-        for k in ws.contacts() {
+    let min_clearance = c.closest.map(|p| {
+        let (a, b) = cm.pair_names(p);
+        (c.min_clearance, a.to_string(), b.to_string())
+    });
+    let contacts = ws
+        .contacts()
+        .iter()
+        .map(|k| {
             let (a, b) = cm.pair_names(k.pair);
-            let _ = writeln!(out, "    `{a}` - `{b}`: penetration depth {:.6} m", k.depth);
-        }
-    } else {
-        let _ = writeln!(out, "  in collision: no");
-    }
-    for w in cm.warnings() {
-        let _ = writeln!(out, "  warning: {w}");
-    }
-    Ok(out)
+            (a.to_string(), b.to_string(), k.depth)
+        })
+        .collect();
+    Ok(CollisionReport {
+        shapes: cm.n_shapes(),
+        links: cm.links_with_shapes().len(),
+        pairs: cm.n_pairs(),
+        min_clearance,
+        contacts,
+        warnings: cm.warnings().to_vec(),
+    })
 }
 
 /// A number with at most `digits` decimals, trailing zeros dropped (`1`, `-0.9925`).
