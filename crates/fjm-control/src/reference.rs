@@ -134,6 +134,17 @@ impl LinkTrajectory {
                 if joints.is_empty() {
                     return Err("a trajectory needs at least one joint signal".into());
                 }
+                for (i, sig) in joints.iter().enumerate() {
+                    let fields: &[(&str, f64)] = match *sig {
+                        Signal::Constant { value } => &[("value", value)],
+                        Signal::Sine { amplitude, omega, phase, offset } | Signal::Cosine { amplitude, omega, phase, offset } => {
+                            &[("amplitude", amplitude), ("omega", omega), ("phase", phase), ("offset", offset)]
+                        }
+                    };
+                    if let Some((name, v)) = fields.iter().find(|(_, v)| !v.is_finite()) {
+                        return Err(format!("joints[{i}].{name} must be a finite number, got {v}"));
+                    }
+                }
             }
             LinkTrajectory::MinimumJerk { waypoints } => {
                 if waypoints.is_empty() {
@@ -141,6 +152,9 @@ impl LinkTrajectory {
                 }
                 let n = waypoints[0].q.len();
                 for (k, w) in waypoints.iter().enumerate() {
+                    if !w.t.is_finite() || w.q.iter().any(|v| !v.is_finite()) {
+                        return Err(format!("waypoint {k}: time and positions must be finite numbers"));
+                    }
                     if w.q.len() != n {
                         return Err(format!("waypoint {k} has {} positions, waypoint 0 has {n}", w.q.len()));
                     }

@@ -617,6 +617,12 @@ impl Timing {
         positive("timing.duration", self.duration)?;
         positive("timing.control_rate", self.control_rate)?;
         let ts = 1.0 / self.control_rate;
+        if ts > self.duration {
+            return Err(invalid(
+                "timing.control_rate",
+                format!("the control period 1/control_rate = {ts:e} s is longer than the run ({} s)", self.duration),
+            ));
+        }
         let h = self.plant_step.unwrap_or(ts);
         positive("timing.plant_step", h)?;
         if h > ts * (1.0 + 1e-9) {
@@ -630,9 +636,22 @@ impl Timing {
         if intervals > 1e9 {
             return Err(invalid("timing.duration", format!("{} control samples is too many", intervals)));
         }
+        // Bounded work: the RK4 steps of the whole run, not only the control samples.
+        if intervals * m > MAX_PLANT_STEPS {
+            return Err(invalid(
+                "timing.plant_step",
+                format!(
+                    "{:.3e} RK4 steps over the run is more than {MAX_PLANT_STEPS:e}: raise plant_step or shorten the run",
+                    intervals * m
+                ),
+            ));
+        }
         Ok(Clock { ts, h: ts / m, substeps: m as usize, intervals: intervals as usize })
     }
 }
+
+/// The most RK4 steps a run may take (about 20 min at 1 µs a step).
+pub const MAX_PLANT_STEPS: f64 = 1e9;
 
 /// A scenario with where it came from: the directory its relative paths start from and the
 /// text for error locations.
