@@ -671,7 +671,7 @@ mod tests {
     fn the_shipped_font_registers_without_any_system_font() {
         if std::env::var("FJM_FONT").is_err() {
             assert!(fonts_available(), "the embedded DejaVu Sans must register");
-            assert!(EMBEDDED_FONT.len() > 100_000 && &EMBEDDED_FONT[..4] == [0, 1, 0, 0], "a TrueType file");
+            assert!(EMBEDDED_FONT.len() > 100_000 && EMBEDDED_FONT[..4] == [0, 1, 0, 0], "a TrueType file");
         }
     }
     use super::*;
