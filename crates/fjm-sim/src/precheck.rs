@@ -218,8 +218,10 @@ fn find_fix(spec: &ControllerSpec, nominal: &FjmModel, qs: &[(f64, Vec<f64>)], t
         };
         let default_limit = SurfaceSpec::Scaled { kappa, pole_limit: fjm_control::DEFAULT_POLE_LIMIT };
         if s != &default_limit && passes(&with_surface(default_limit.clone()), nominal, qs, ts) {
-            fixes
-                .push(format!("[controller.surface] kind = \"scaled\", kappa = {kappa}, pole_limit = {}", fjm_control::DEFAULT_POLE_LIMIT));
+            fixes.push(format!(
+                "[controller] surface = {{ kind = \"scaled\", kappa = {kappa}, pole_limit = {} }}",
+                fjm_control::DEFAULT_POLE_LIMIT
+            ));
         } else {
             // A smaller κ (with the default limit: what the user will write), scaled by how far
             // the fastest mode is over target.
@@ -227,7 +229,7 @@ fn find_fix(spec: &ControllerSpec, nominal: &FjmModel, qs: &[(f64, Vec<f64>)], t
             for _ in 0..8 {
                 let cand = SurfaceSpec::Scaled { kappa: round2(k), pole_limit: fjm_control::DEFAULT_POLE_LIMIT };
                 if passes(&with_surface(cand), nominal, qs, ts) {
-                    fixes.push(format!("[controller.surface] kind = \"scaled\", kappa = {}", round2(k)));
+                    fixes.push(format!("[controller] surface = {{ kind = \"scaled\", kappa = {} }}", round2(k)));
                     break;
                 }
                 k *= 0.5;
@@ -239,7 +241,7 @@ fn find_fix(spec: &ControllerSpec, nominal: &FjmModel, qs: &[(f64, Vec<f64>)], t
     for _ in 0..6 {
         let rate_r = nice_rate(rate);
         if passes(spec, nominal, qs, 1.0 / rate_r) {
-            fixes.push(format!("[timing] control_rate = {rate_r} (and plant_step ≤ {:.3e})", 1.0 / rate_r));
+            fixes.push(format!("[timing] control_rate = {rate_r} with plant_step ≤ {:.3e}", 1.0 / rate_r));
             break;
         }
         rate *= 2.0;
