@@ -36,7 +36,7 @@ const EXPECTED: &[(&str, Expect)] = &[
     ("scenarios/paper/rotflex_tracking.toml", Expect::Ok { link_rms_after: 1.2758e-01, deflection_rms: 1.3813e-01, input_rms: 1.6692e+01 }),
     ("scenarios/paper/rotflex_tracking_1khz.toml", Expect::Diverges { before: 0.153 }),
     ("scenarios/paper/rotflex_tracking_consistent.toml", Expect::Ok { link_rms_after: 4.0658e-03, deflection_rms: 6.2827e-02, input_rms: 1.4524e+00 }),
-    ("scenarios/paper/rotflex_tracking_saturated.toml", Expect::Ok { link_rms_after: 1.2758e-01, deflection_rms: 1.1479e-01, input_rms: 1.5325e+00 }),
+    ("scenarios/paper/rotflex_tracking_saturated.toml", Expect::Ok { link_rms_after: 1.2758e-01, deflection_rms: 1.1420e-01, input_rms: 1.6433e+00 }),
     ("scenarios/paper/rotflex_tracking_smoothing.toml", Expect::Ok { link_rms_after: 1.2758e-01, deflection_rms: 1.3758e-01, input_rms: 1.6399e+01 }),
     ("scenarios/paper/rotflex_tracking_tanh.toml", Expect::Ok { link_rms_after: 1.2758e-01, deflection_rms: 1.3767e-01, input_rms: 1.6122e+01 }),
     ("scenarios/planar2_disturbed.toml", Expect::Ok { link_rms_after: 1.2927e-04, deflection_rms: 1.9830e-03, input_rms: 1.6544e-01 }),

@@ -111,6 +111,19 @@ fn precheck_refuses_a_design_that_diverges_and_force_shows_it() {
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["precheck"]["report"]["verdict"], "stable");
+    // No limit in these drive files: the summary says so per joint.
+    assert_eq!(s["robot"]["input_limits"], serde_json::json!([null, null, null, null, null, null]), "{}", s["robot"]);
+    // A limit for every joint: reported with its unit, and the saturation fraction beside it
+    // (whether RAFSMC then tracks depends on the limit: docs/results.md, open).
+    let text = std::fs::read_to_string(&sc).unwrap() + "\n[plant]\ninput_limit = 5.0\n";
+    std::fs::write(&sc, text).unwrap();
+    let o = fjm(&["run", sc.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--no-plots", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["robot"]["input_limits"], serde_json::json!([5.0, 5.0, 5.0, 5.0, 5.0, 5.0]), "{}", s["robot"]);
+    assert_eq!(s["robot"]["input_units"][0], "N·m");
+    let sat = s["metrics"]["saturation_fraction"].as_f64().unwrap();
+    assert!(sat > 0.0 && sat <= 1.0, "the start transient saturates: {sat}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -94,8 +94,7 @@ pub struct Adaptation {
     pub dead_zone: f64,
     /// Projection: α̂, β̂ kept in [0, max] (None: no upper bound).
     pub max: Option<f64>,
-    /// Freeze adaptation, and hold the surface's integral state z, while an input saturates
-    /// (anti-windup).
+    /// Freeze adaptation while an input saturates (anti-windup).
     pub freeze_when_saturated: bool,
 }
 
@@ -535,12 +534,7 @@ impl Controller for Rafsmc {
                 d
             }
         };
-        if a.freeze_when_saturated && saturated {
-            // Anti-windup: the integral of the surface holds while the input cannot follow.
-            zdot[..nx].fill(0.0);
-        } else {
-            zdot[..nx].copy_from_slice(self.zdot_e.as_slice());
-        }
+        zdot[..nx].copy_from_slice(self.zdot_e.as_slice());
         zdot[nx] = project(alpha, da);
         zdot[nx + 1] = project(beta, db);
         self.diag[..self.m].copy_from_slice(self.s.as_slice());

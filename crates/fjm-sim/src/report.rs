@@ -42,6 +42,11 @@ pub struct RobotInfo {
     pub drives: PathBuf,
     /// Joint names.
     pub joints: Vec<String>,
+    /// The input limit of each joint (`null`: none), in `input_units`; the same for every
+    /// controller of a compare (they are the plant's).
+    pub input_limits: Vec<Option<f64>>,
+    /// Unit of each input (`N·m` or `V`).
+    pub input_units: Vec<String>,
 }
 
 /// The RAFSMC's predicted times next to the observed ones (design note §3.2).
@@ -254,7 +259,13 @@ pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunRepo
         error: divergence.map(|d| FailureInfo { message: d.to_string(), divergence: d }),
         name: sc.name.clone(),
         controller: record.controller.clone(),
-        robot: RobotInfo { urdf: loaded.urdf_path(), drives: loaded.drives_path(), joints: record.joint_names.clone() },
+        robot: RobotInfo {
+            urdf: loaded.urdf_path(),
+            drives: loaded.drives_path(),
+            joints: record.joint_names.clone(),
+            input_limits: record.input_limits.iter().map(|l| l.is_finite().then_some(*l)).collect(),
+            input_units: record.input_units.clone(),
+        },
         clock,
         metrics,
         scenario: sc.clone(),
