@@ -1,7 +1,7 @@
 //! Baselines RAFSMC is judged against, behind the same [`Controller`] trait.
 //!
 //! - [`BlSmc`]: conventional boundary-layer SMC with a fixed, *known* disturbance bound η
-//!   (stand-in for the paper's reference [43], design note §4):
+//!   (stand-in for the paper's reference [43], docs/deviations.md §4):
 //!   `s = C T x̂`, `U = (C T B)⁻¹ (−C T (f_nom − ẋ_des) − λ s − η sat(s/φ))`.
 //! - [`PdGravity`]: PD on the motor position (Tomei 1991) around the consistent motor reference,
 //!   with the model-based feedforward of that reference (which contains the gravity

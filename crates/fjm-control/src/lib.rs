@@ -2,7 +2,7 @@
 //!
 //! Controllers for flexible-joint manipulators behind one [`Controller`] trait:
 //! the [`rafsmc`] (robust-adaptive finite-time sliding mode control, made well-posed for n
-//! joints — design note §3), and the [`baselines`] (boundary-layer SMC, PD + gravity
+//! joints — docs/deviations.md §3), and the [`baselines`] (boundary-layer SMC, PD + gravity
 //! compensation, composite control). The [`reference`] module makes the desired states, the
 //! [`surface`] module designs C, [`spec`] builds a controller from scenario data.
 

@@ -1,5 +1,5 @@
 //! The robust-adaptive finite-time sliding mode controller (RAFSMC), well-posed for n joints
-//! (design note §3; paper eqs. 19–51).
+//! (docs/deviations.md §3; paper eqs. 19–51).
 //!
 //! With the tracking error `x̂ = x − x_des` and `e = T x̂` (T scales the motor entries by r when
 //! `consistent_units`, else T = 1):
@@ -15,7 +15,7 @@
 //! `C ∈ ℝ^{n×4n}` by default (one sliding variable per joint, so C T B is square and
 //! invertible). The paper-literal `2n × 4n` surface with a pseudo-inverse is kept as an explicit
 //! experiment ([`RafsmcConfig::literal_2n`]): half of s is then uncontrolled and it does not
-//! converge (design note §3).
+//! converge (docs/deviations.md §3).
 
 use fjm_plant::{FjmModel, PlantWorkspace};
 use nalgebra::{DMatrix, DVector};
@@ -88,7 +88,7 @@ pub struct Adaptation {
     pub alpha0: f64,
     /// Initial β̂.
     pub beta0: f64,
-    /// σ-modification leakage λ ≥ 0 (design note §3.1 item 6).
+    /// σ-modification leakage λ ≥ 0 (docs/deviations.md §3, docs/controller.md).
     pub leakage: f64,
     /// No adaptation while ‖s‖ < dead_zone.
     pub dead_zone: f64,

@@ -1,4 +1,4 @@
-//! Reference generation (design note §2).
+//! Reference generation (docs/deviations.md §2).
 //!
 //! A link trajectory `q_d(t)` with derivatives to 4th order ([`LinkTrajectory`]) and the
 //! **dynamically consistent** motor reference

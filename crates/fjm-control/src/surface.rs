@@ -1,4 +1,4 @@
-//! Sliding-surface design (design note §3, §3.1 item 2), with gravity, and aware of the
+//! Sliding-surface design (docs/controller.md, docs/deviations.md §3), with gravity, and aware of the
 //! control period.
 //!
 //! Per joint, with link-side units (motor entries scaled by r: `e_m = r (θm − θm_d)`) and the

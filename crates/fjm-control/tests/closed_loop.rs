@@ -1,4 +1,4 @@
-//! Closed-loop convergence on the 2-link benchmark of design note §3.2 and a 1-link FJM,
+//! Closed-loop convergence on the 2-link benchmark of robots/planar2/README.md and a 1-link FJM,
 //! with a plain sampled-data loop (10 kHz control, RK4 at the same step, zero-order hold).
 
 mod common;
@@ -120,7 +120,7 @@ fn baselines_run_and_converge_nominal() {
     }
 }
 
-/// The paper's single link (rotflex, design note §4) built in code: output-side lumped voltage
+/// The paper's single link (rotflex, docs/deviations.md §4) built in code: output-side lumped voltage
 /// drive, inverted-pendulum gravity. RAFSMC tracks q_d = 0.8 sin(0.5 t) with the consistent
 /// reference from a 0.2 rad offset.
 #[test]

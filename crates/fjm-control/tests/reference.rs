@@ -81,7 +81,7 @@ fn waypoint_validation() {
 
 #[test]
 fn explicit_reference_derivatives() {
-    // The paper's (59) read as θm_d = 5 sin(0.3 t), α_d = 0 (design note §4): q_d = θm_d.
+    // The paper's (59) read as θm_d = 5 sin(0.3 t), α_d = 0 (docs/deviations.md §4): q_d = θm_d.
     let s = Signal::Sine { amplitude: 5.0, omega: 0.3, phase: 0.0, offset: 0.0 };
     let c = Signal::Cosine { amplitude: 1.5, omega: 0.3, phase: 0.0, offset: 0.0 };
     let mut r = ExplicitReference::new(vec![s.clone(), s, c.clone(), c]).unwrap();

@@ -1,4 +1,4 @@
-//! Shared test fixtures: the planar2 benchmark of design note §3.2 built in code.
+//! Shared test fixtures: the planar2 benchmark (robots/planar2/README.md) built in code.
 #![allow(dead_code)]
 
 use fjm_control::{LinkTrajectory, Signal};
