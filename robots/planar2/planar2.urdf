@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  planar2: the 2-link benchmark of docs design note section 3.2.
+  planar2: the 2-link benchmark of docs/math.md §5.
   2R arm in the vertical y-z plane of the root frame (gravity (0, 0, -9.81) lies in that plane).
   Both joints rotate about +x, so q_i > 0 raises link i; q = 0 means link 1 is horizontal
   (along +y) and q2 is measured relative to link 1.

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   rotflex: the single flexible-joint link of the paper's example (eqs. 52-60, Table 1),
-  design note section 4. One revolute joint about the horizontal +x axis; at q = 0 the link
+  docs/math.md §4. One revolute joint about the horizontal +x axis; at q = 0 the link
   points straight up (+z), so with gravity (0, 0, -9.81) the COM height is h cos q and
   g(q) = dV/dq = -m g h sin q (inverted pendulum, the paper's "- m g h sin(theta_m + alpha)").
   m = 0.1 kg, h = L/2 = 0.15 m (L = 0.3 m), inertia about the pivot Jarm = 0.00352 kg m^2:
