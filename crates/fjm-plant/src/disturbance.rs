@@ -173,6 +173,16 @@ impl Term {
         Term::Sine { amplitude, omega, phase }
     }
 
+    /// True if the term needs the tracking error `x̂` (an `error_norm`, alone or inside a
+    /// sum), so a runner must sample the reference at the integrator's stage times.
+    pub fn uses_tracking_error(&self) -> bool {
+        match self {
+            Term::ErrorNorm { .. } => true,
+            Term::Sum { terms } => terms.iter().any(Term::uses_tracking_error),
+            _ => false,
+        }
+    }
+
     /// The term's value for joint `joint`. Does not allocate.
     pub fn eval(&self, ctx: &EvalContext<'_>, joint: usize) -> f64 {
         match self {

@@ -35,7 +35,6 @@ pub mod precheck;
 pub mod report;
 pub mod run;
 pub mod scenario;
-mod spans;
 pub mod sweep;
 
 pub use controllers::{ControllerTables, CONTROLLER_NAMES};

@@ -17,11 +17,10 @@
 //! a [`Divergence`]; the [`Record`] keeps every sample computed before it.
 
 use fjm_control::{Controller, Reference, ReferenceSample};
-use fjm_plant::{DisturbanceInputs, Disturbances, FjmModel, IntegrationError, PlantWorkspace, Rk4};
+use fjm_plant::{DisturbanceInputs, Disturbances, FjmModel, IntegrationError, PlantWorkspace, Rk4, Term};
 use serde::Serialize;
 
 use crate::collision::CollisionMonitor;
-use crate::scenario::needs_error;
 
 /// The sampling of a run: control period, plant step and counts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -294,7 +293,7 @@ impl Simulation {
         let mut stage_dot = vec![0.0; nx];
         let mut x_hat = vec![0.0; nx];
         let dist = self.disturbances.as_ref().filter(|d| !d.is_none());
-        let need_x_hat = dist.is_some_and(|d| fjm_plant::Channel::ALL.iter().any(|c| d.channel(*c).iter().any(needs_error)));
+        let need_x_hat = dist.is_some_and(|d| fjm_plant::Channel::ALL.iter().any(|c| d.channel(*c).iter().any(Term::uses_tracking_error)));
 
         reference.sample(0.0, &mut x_des, &mut xdot_des);
         controller.init_internal(0.0, &x, &ReferenceSample { x_des: &x_des, xdot_des: &xdot_des }, &mut z);

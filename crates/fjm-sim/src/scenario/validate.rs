@@ -1,0 +1,137 @@
+//! [`Scenario::validate`]: everything that can be checked without the robot.
+
+use fjm_control::{ControlError, ExplicitReference};
+use fjm_plant::{Channel, PlantError};
+
+use super::error::{invalid, ScenarioError};
+use super::{PerJoint, ReferenceSpec, Scenario};
+
+pub(super) fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(key, format!("must be > 0, got {v}")))
+    }
+}
+
+pub(super) fn finite_all(key: &str, v: &[f64]) -> Result<(), ScenarioError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(invalid(format!("{key}[{i}]"), format!("must be finite, got {}", v[i]))),
+        None => Ok(()),
+    }
+}
+
+pub(super) fn len_is(key: &str, v: &[f64], n: usize, what: &str) -> Result<(), ScenarioError> {
+    if v.len() == n {
+        Ok(())
+    } else {
+        Err(invalid(key, format!("expected {n} values ({what}), got {}", v.len())))
+    }
+}
+
+impl Scenario {
+    /// Checks everything that does not need the robot: name, timing, output and metric
+    /// options, disturbance terms, perturbation factors, the reference's shape, the initial
+    /// state's finiteness and the controller gains ([`ControllerSpec::validate`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the key (without file context).
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        if self.name.is_empty()
+            || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+            || self.name.starts_with('.')
+        {
+            return Err(invalid(
+                "name",
+                format!(
+                    "must be non-empty and use only letters, digits, `-`, `_`, `.` (it names the output directory), got {:?}",
+                    self.name
+                ),
+            ));
+        }
+        self.timing.clock().map(|_| ())?;
+        if self.output.decimate == 0 {
+            return Err(invalid("output.decimate", "must be ≥ 1, got 0"));
+        }
+        if !(self.output.transient.is_finite() && self.output.transient >= 0.0) {
+            return Err(invalid("output.transient", format!("must be ≥ 0, got {}", self.output.transient)));
+        }
+        if let Some(t) = self.metrics.reaching_tolerance {
+            positive("metrics.reaching_tolerance", t)?;
+        }
+        positive("metrics.reaching_relative_tolerance", self.metrics.reaching_relative_tolerance)?;
+        positive("metrics.settling_band", self.metrics.settling_band)?;
+        // Perturbation factors: positive and finite (lengths are checked against n in build).
+        let p = &self.plant.perturbation;
+        for (name, s) in [
+            ("link_mass_scale", &p.link_mass_scale),
+            ("stiffness_scale", &p.stiffness_scale),
+            ("damping_scale", &p.damping_scale),
+            ("rotor_inertia_scale", &p.rotor_inertia_scale),
+        ] {
+            let n = match s {
+                fjm_plant::Scale::Uniform(_) => 1,
+                fjm_plant::Scale::PerJoint(v) => v.len(),
+            };
+            s.factors(name, n).map_err(|e| invalid(format!("plant.perturbation.{name}"), plant_reason(&e)))?;
+        }
+        if let Some(l) = &self.plant.input_limit {
+            let v = match l {
+                PerJoint::Uniform(v) => vec![*v],
+                PerJoint::List(v) => v.clone(),
+            };
+            for (i, x) in v.iter().enumerate() {
+                if !(x.is_finite() && *x > 0.0) {
+                    let key = if matches!(l, PerJoint::List(_)) { format!("plant.input_limit[{i}]") } else { "plant.input_limit".into() };
+                    return Err(invalid(key, format!("must be > 0, got {x}")));
+                }
+            }
+        }
+        for c in Channel::ALL {
+            for (i, t) in self.disturbances.channel(c).iter().enumerate() {
+                t.check().map_err(|r| invalid(format!("disturbances.{}[{i}]", c.as_str()), r))?;
+            }
+        }
+        finite_all("disturbances.fault_matrix", &self.disturbances.fault_matrix)?;
+        match &self.reference {
+            ReferenceSpec::Consistent { trajectory } => trajectory.validate().map_err(|r| invalid("reference.trajectory", r))?,
+            ReferenceSpec::Explicit { components } => {
+                ExplicitReference::new(components.clone()).map_err(|r| invalid("reference.components", r))?;
+            }
+        }
+        let init = &self.initial;
+        if init.x0.is_some() && (init.offset.is_some() || init.velocity_offset.is_some()) {
+            return Err(invalid("initial.x0", "give either `x0` or `offset`/`velocity_offset`, not both"));
+        }
+        for (key, v) in [("initial.offset", &init.offset), ("initial.velocity_offset", &init.velocity_offset), ("initial.x0", &init.x0)] {
+            if let Some(v) = v {
+                finite_all(key, v)?;
+            }
+        }
+        self.controller.validate().map_err(|e| control_error(&e))?;
+        self.controllers.validate(self.controller.name())?;
+        if let Some(c) = &self.collision {
+            if c.check_every == 0 {
+                return Err(invalid("collision.check_every", "must be ≥ 1, got 0"));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn plant_reason(e: &PlantError) -> String {
+    match e {
+        PlantError::Perturbation { reason, .. } | PlantError::Disturbance { reason, .. } => reason.clone(),
+        other => other.to_string(),
+    }
+}
+
+pub(super) fn control_error(e: &ControlError) -> ScenarioError {
+    match e {
+        ControlError::InvalidParameter { name, reason } => invalid(format!("controller.{name}"), reason.clone()),
+        ControlError::Dimension { what, expected, got } => {
+            invalid(format!("controller.{what}"), format!("expected {expected} values, got {got}"))
+        }
+        other => invalid("controller", other.to_string()),
+    }
+}
