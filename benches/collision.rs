@@ -16,7 +16,7 @@ use std::path::Path;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape};
+use fjm_collision::{CollisionModelBuilder, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape};
 use fjm_dynamics::random::SplitMix64;
 
 const STATES: usize = 1000;
@@ -36,26 +36,25 @@ fn bench(c: &mut Criterion) {
                 .collect()
         })
         .collect();
-    let all = CollisionModel::new(&robot, &CollisionOptions::default()).expect("collision model");
-    let mut disabled = all.clone();
-    disabled.disable_pair("panda_link4", "panda_link6").expect("links exist");
-    let mut obstacles = disabled.clone();
-    obstacles
+    let mut builder = CollisionModelBuilder::new(&robot, &CollisionOptions::default()).expect("collision model");
+    let all = builder.build();
+    let disabled = builder.disable_pair("panda_link4", "panda_link6").expect("links exist").build();
+    let obstacles = builder
         .add_obstacle(Obstacle {
             name: "table".into(),
             shape: ObstacleShape::Box { size: [0.4, 1.0, 0.1] },
             xyz: [0.7, 0.0, 0.05],
             rpy: [0.0; 3],
         })
-        .expect("table");
-    obstacles
+        .expect("table")
         .add_obstacle(Obstacle {
             name: "floor".into(),
             shape: ObstacleShape::Plane { normal: [0.0, 0.0, 1.0] },
             xyz: [0.0; 3],
             rpy: [0.0; 3],
         })
-        .expect("floor");
+        .expect("floor")
+        .build();
     let mut group = c.benchmark_group("collision_check");
     group.warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2)).sample_size(50);
     for (name, cm) in [("panda/all_pairs", &all), ("panda/disabled_4_6", &disabled), ("panda/with_obstacles", &obstacles)] {

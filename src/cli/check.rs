@@ -180,19 +180,19 @@ impl CollisionReport {
 
 /// Runs the collision check at `q`: shapes, pairs, minimum clearance and contacts.
 fn collision_report(robot: &Robot, q: &[f64], args: &CheckArgs) -> Result<CollisionReport, CliError> {
-    use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace};
+    use fjm_collision::{CollisionModelBuilder, CollisionOptions, CollisionWorkspace};
     let opts = CollisionOptions { mesh_paths: args.mesh_paths.clone() };
-    let mut cm = CollisionModel::new(robot, &opts).map_err(|e| CliError::input(e.to_string()))?;
+    let mut builder = CollisionModelBuilder::new(robot, &opts).map_err(|e| CliError::input(e.to_string()))?;
     if let Some(p) = &args.srdf {
-        let text = std::fs::read_to_string(p).map_err(|e| CliError::input(format!("--srdf: cannot read `{}`: {e}", p.display())))?;
-        cm.disable_srdf(&text).map_err(|e| CliError::input(format!("--srdf `{}`: {e}", p.display())))?;
+        builder.disable_srdf_file(p).map_err(|e| CliError::input(format!("--srdf: {e}")))?;
     }
     for p in &args.disable_pairs {
         let Some((a, b)) = p.split_once(',') else {
             return Err(CliError::input(format!("--disable-pair: expected `LINK_A,LINK_B`, got `{p}`")));
         };
-        cm.disable_pair(a.trim(), b.trim()).map_err(|e| CliError::input(format!("--disable-pair: {e}")))?;
+        builder.disable_pair(a.trim(), b.trim()).map_err(|e| CliError::input(format!("--disable-pair: {e}")))?;
     }
+    let cm = builder.build();
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
     let c = cm.check(&robot.model, &mut ws, q);
     let min_clearance = c.closest.map(|p| {

@@ -5,7 +5,7 @@ use fjm_urdf::{CollisionGeometry, LinkCollision};
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::shape::SharedShape;
 
-use crate::origin_pose;
+use crate::shape::origin_pose;
 
 /// Mass, centre of mass and inertia about the centre of mass of one primitive at `density`
 /// (kg/m³), in its own shape frame (URDF axes: a cylinder about z). `None` for a mesh.

@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use fjm_collision::{
-    inertia_from_geometry, shape_mass_properties, CollisionModel, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape,
+    inertia_from_geometry, shape_mass_properties, CollisionModel, CollisionModelBuilder, CollisionOptions, CollisionWorkspace, Obstacle,
+    ObstacleShape,
 };
 use fjm_urdf::{parse_urdf, CollisionGeometry, Robot};
 
@@ -98,10 +99,11 @@ fn three_link_arm_folded_back_collides_and_parallel_does_not() {
     let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0, 0.0]);
     assert!((c.min_clearance - 0.2).abs() < 1e-9);
     // A disabled pair is not checked.
-    let mut cm2 = cm.clone();
-    cm2.disable_pair("l3", "l1").unwrap();
-    assert_eq!(cm2.n_pairs(), 0);
-    assert!(cm2.disable_pair("l1", "nope").unwrap_err().to_string().contains("`nope`"));
+    let mut b = CollisionModelBuilder::new(&robot, &CollisionOptions::default()).unwrap();
+    assert_eq!(b.disable_pair("l3", "l1").unwrap().build().n_pairs(), 0);
+    assert!(b.disable_pair("l1", "nope").unwrap_err().to_string().contains("`nope`"));
+    // The model built before is not changed by the builder.
+    assert_eq!(cm.n_pairs(), 1);
 }
 
 #[test]
@@ -117,7 +119,7 @@ fn planar2_folded_has_no_self_pair_adjacent_links_are_skipped() {
 #[test]
 fn panda_clear_and_colliding_configurations() {
     let robot = shipped("panda");
-    let (mut cm, mut ws) = model(&robot);
+    let (cm, mut ws) = model(&robot);
     assert!(cm.warnings().is_empty());
     assert_eq!(cm.n_shapes(), 13);
     // The coarse primitives of link 4 (sphere at joint 4) and link 6 overlap by 21 mm at every
@@ -128,7 +130,11 @@ fn panda_clear_and_colliding_configurations() {
         assert_eq!(cm.pair_names(c.closest.unwrap()), ("panda_link4".into(), "panda_link6".into()));
         assert!((c.deepest.unwrap().depth - 0.021).abs() < 1e-9, "{c:?}");
     }
-    cm.disable_pair("panda_link4", "panda_link6").unwrap();
+    let cm = CollisionModelBuilder::new(&robot, &CollisionOptions::default())
+        .unwrap()
+        .disable_pair("panda_link4", "panda_link6")
+        .unwrap()
+        .build();
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
     // The ready pose is free: the closest pair is upper arm (link 2) and forearm (link 4).
     let c = cm.check(&robot.model, &mut ws, &ready);
@@ -158,14 +164,16 @@ fn ur5_home_is_clear_and_folded_elbow_collides() {
 #[test]
 fn planar2_swing_hits_floor_at_analytic_time() {
     let robot = shipped("planar2");
-    let mut cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
-    cm.add_obstacle(Obstacle {
-        name: "floor".into(),
-        shape: ObstacleShape::Plane { normal: [0.0, 0.0, 1.0] },
-        xyz: [0.0, 0.0, -0.5],
-        rpy: [0.0; 3],
-    })
-    .unwrap();
+    let cm = CollisionModelBuilder::new(&robot, &CollisionOptions::default())
+        .unwrap()
+        .add_obstacle(Obstacle {
+            name: "floor".into(),
+            shape: ObstacleShape::Plane { normal: [0.0, 0.0, 1.0] },
+            xyz: [0.0, 0.0, -0.5],
+            rpy: [0.0; 3],
+        })
+        .unwrap()
+        .build();
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
     let omega = 0.8;
     let (r, alpha) = (0.9f64.hypot(0.02), 0.02f64.atan2(0.9));
@@ -191,25 +199,28 @@ fn planar2_swing_hits_floor_at_analytic_time() {
 #[test]
 fn obstacle_shapes_known_clearance() {
     let robot = three_link(0.2);
-    let mut cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
-    cm.set_self_collision(false);
+    let mut b = CollisionModelBuilder::new(&robot, &CollisionOptions::default()).unwrap();
+    b.self_collision(false);
     // Straight arm along +y from 0 to 1.2, 0.04 thick; a sphere above its middle.
-    cm.add_obstacle(Obstacle { name: "ball".into(), shape: ObstacleShape::Sphere { radius: 0.1 }, xyz: [0.0, 0.25, 0.5], rpy: [0.0; 3] })
+    b.add_obstacle(Obstacle { name: "ball".into(), shape: ObstacleShape::Sphere { radius: 0.1 }, xyz: [0.0, 0.25, 0.5], rpy: [0.0; 3] })
         .unwrap();
-    cm.add_obstacle(Obstacle {
+    b.add_obstacle(Obstacle {
         name: "post".into(),
         shape: ObstacleShape::Cylinder { radius: 0.05, length: 2.0 },
         xyz: [0.0, 1.5, 0.0],
         rpy: [0.0; 3],
     })
     .unwrap();
-    cm.add_obstacle(Obstacle {
+    b.add_obstacle(Obstacle {
         name: "crate".into(),
         shape: ObstacleShape::Box { size: [1.0, 1.0, 1.0] },
         xyz: [0.0, 0.0, -0.9],
         rpy: [0.0; 3],
     })
     .unwrap();
+    let cm = b.build();
+    // Self-collision off: only the 3 moving links × 3 obstacles.
+    assert_eq!(cm.n_pairs(), 9);
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
     let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0, 0.0]);
     // Post: axis z at y = 1.5, radius 0.05; the arm's end face at y = 1.2: 0.25.
@@ -217,7 +228,8 @@ fn obstacle_shapes_known_clearance() {
     assert!((c.min_clearance - 0.25).abs() < 1e-9, "{c:?}");
     assert_eq!(cm.pair_names(c.closest.unwrap()), ("l3".into(), "post".into()));
     let bad = Obstacle { name: "x".into(), shape: ObstacleShape::Sphere { radius: -1.0 }, xyz: [0.0; 3], rpy: [0.0; 3] };
-    assert!(cm.add_obstacle(bad).unwrap_err().to_string().contains("obstacle `x`"));
+    assert!(b.add_obstacle(bad).unwrap_err().to_string().contains("obstacle `x`"));
+    assert_eq!(b.build().obstacles().len(), 3);
 }
 
 #[test]
@@ -300,17 +312,27 @@ fn missing_mesh_gets_a_warning() {
 #[test]
 fn srdf_disable_collisions_are_read() {
     let robot = shipped("panda");
-    let (mut cm, _) = model(&robot);
-    let n0 = cm.n_pairs();
+    let n0 = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap().n_pairs();
+    let mut b = CollisionModelBuilder::new(&robot, &CollisionOptions::default()).unwrap();
     let srdf = r#"<?xml version="1.0"?><robot name="panda">
       <disable_collisions link1="panda_link4" link2="panda_link6" reason="Never"/>
       <disable_collisions link1="panda_link0" link2="panda_link2" reason="Never"/>
       <disable_collisions link1="panda_hand" link2="panda_link6" reason="Adjacent"/>
     </robot>"#;
-    assert_eq!(cm.disable_srdf(srdf).unwrap(), 2);
+    assert_eq!(b.disable_srdf(srdf).unwrap(), 2);
+    let cm = b.build();
     // link4 × link6: 2 × 2 shapes; link0 × link2: 1 × 1.
     assert_eq!(cm.n_pairs(), n0 - 5);
     assert!(cm.warnings().iter().any(|w| w.contains("`panda_hand`") && w.contains("line 4")), "{:?}", cm.warnings());
-    assert!(cm.disable_srdf("<robot><disable_collisions link1=\"a\"/></robot>").unwrap_err().to_string().contains("link2"));
-    assert!(cm.disable_srdf("<robot").is_err());
+    assert!(b.disable_srdf("<robot><disable_collisions link1=\"a\"/></robot>").unwrap_err().to_string().contains("link2"));
+    assert!(b.disable_srdf("<robot").is_err());
+    // From a file: a missing file and a bad one name the path.
+    let missing = b.disable_srdf_file(std::path::Path::new("no/such.srdf")).unwrap_err().to_string();
+    assert!(missing.starts_with("cannot read `no/such.srdf`"), "{missing}");
+    let dir = std::env::temp_dir().join(format!("fjm-collision-srdf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("bad.srdf"), "<robot").unwrap();
+    let bad = b.disable_srdf_file(&dir.join("bad.srdf")).unwrap_err().to_string();
+    assert!(bad.contains("bad.srdf`: SRDF: not well-formed XML"), "{bad}");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -5,7 +5,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::Path;
 
-use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape};
+use fjm_collision::{CollisionModelBuilder, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape};
 
 struct Counting;
 
@@ -45,15 +45,15 @@ static A: Counting = Counting;
 #[test]
 fn check_without_contact_does_not_allocate() {
     let robot = fjm_urdf::load_urdf(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/panda.urdf")).unwrap();
-    let mut cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
-    cm.add_obstacle(Obstacle {
+    let mut b = CollisionModelBuilder::new(&robot, &CollisionOptions::default()).unwrap();
+    b.add_obstacle(Obstacle {
         name: "table".into(),
         shape: ObstacleShape::Box { size: [0.4, 1.0, 0.1] },
         xyz: [0.7, 0.0, 0.05],
         rpy: [0.0; 3],
     })
     .unwrap();
-    cm.add_obstacle(Obstacle {
+    b.add_obstacle(Obstacle {
         name: "floor".into(),
         shape: ObstacleShape::Plane { normal: [0.0, 0.0, 1.0] },
         xyz: [0.0; 3],
@@ -61,7 +61,7 @@ fn check_without_contact_does_not_allocate() {
     })
     .unwrap();
     // Clear configurations: distance queries only (GJK), no allocation.
-    cm.disable_pair("panda_link4", "panda_link6").unwrap();
+    let cm = b.disable_pair("panda_link4", "panda_link6").unwrap().build();
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
     let qs =
         [[0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785], [0.0, -0.5, 0.0, -2.0, 0.0, 1.571, 0.0], [0.3, -0.3, -0.4, -1.5, 1.0, 2.5, -0.5]];

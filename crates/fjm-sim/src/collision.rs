@@ -5,7 +5,9 @@
 
 use std::path::PathBuf;
 
-use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape, Pair};
+use fjm_collision::{
+    CollisionError, CollisionModel, CollisionModelBuilder, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape, Pair,
+};
 use fjm_dynamics::Model;
 use serde::{Deserialize, Serialize};
 
@@ -159,6 +161,70 @@ pub struct CollisionSummary {
     pub warnings: Vec<String>,
 }
 
+/// Why a `[collision]` section cannot be turned into checks. The message (`Display`) says
+/// what is wrong; [`CollisionSpecError::key`] names the key at fault.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CollisionSpecError {
+    /// `check_every = 0`.
+    #[error("must be ≥ 1, got 0")]
+    CheckEveryZero,
+    /// The robot's collision shapes cannot be built.
+    #[error("{0}")]
+    Model(#[source] CollisionError),
+    /// `disabled_pairs[index]` names a link the robot does not have.
+    #[error("{source}")]
+    DisabledPair {
+        /// Position in `disabled_pairs`.
+        index: usize,
+        /// The collision crate's error.
+        #[source]
+        source: CollisionError,
+    },
+    /// The SRDF cannot be read or is not valid.
+    #[error("{0}")]
+    Srdf(#[source] CollisionError),
+    /// `obstacles[index]` is not a valid obstacle.
+    #[error("{source}")]
+    Obstacle {
+        /// Position in `obstacles`.
+        index: usize,
+        /// The collision crate's error.
+        #[source]
+        source: CollisionError,
+    },
+}
+
+impl CollisionSpecError {
+    /// The scenario key at fault (`collision.check_every`, `collision.disabled_pairs[1]`,
+    /// `collision.srdf`, `collision.obstacles[0]`, or `collision`).
+    pub fn key(&self) -> String {
+        match self {
+            Self::CheckEveryZero => "collision.check_every".into(),
+            Self::Model(_) => "collision".into(),
+            Self::DisabledPair { index, .. } => format!("collision.disabled_pairs[{index}]"),
+            Self::Srdf(_) => "collision.srdf".into(),
+            Self::Obstacle { index, .. } => format!("collision.obstacles[{index}]"),
+        }
+    }
+}
+
+/// The smallest clearance seen so far.
+#[derive(Clone, Copy, Debug)]
+struct MinClearance {
+    clearance: f64,
+    pair: Pair,
+    t: f64,
+}
+
+/// The first check that found a contact, with its deepest pair.
+#[derive(Clone, Copy, Debug)]
+struct FirstHit {
+    t: f64,
+    pair: Pair,
+    depth: f64,
+}
+
 /// The checks of one run: the collision model, its buffers and the running statistics.
 #[derive(Debug)]
 pub struct CollisionMonitor {
@@ -169,8 +235,8 @@ pub struct CollisionMonitor {
     stop: bool,
     checks: usize,
     in_contact: usize,
-    min: Option<(f64, Pair, f64)>,
-    first: Option<(f64, Pair, f64)>,
+    min: Option<MinClearance>,
+    first: Option<FirstHit>,
     stopped: bool,
 }
 
@@ -178,29 +244,29 @@ impl CollisionMonitor {
     /// A monitor for `robot` with the section's options; mesh paths are taken as given.
     ///
     /// # Errors
-    /// A message naming the key at fault (`collision.disabled_pairs[1]`, `collision.obstacles[0]`).
+    /// [`CollisionSpecError`], whose [`key`](CollisionSpecError::key) names the key at fault
+    /// (`collision.disabled_pairs[1]`, `collision.obstacles[0]`).
     pub fn new(
         robot: &fjm_urdf::Robot,
         spec: &CollisionSpec,
         mesh_paths: Vec<PathBuf>,
         srdf: Option<&std::path::Path>,
-    ) -> Result<Self, (String, String)> {
+    ) -> Result<Self, CollisionSpecError> {
         if spec.check_every == 0 {
-            return Err(("collision.check_every".into(), "must be ≥ 1, got 0".into()));
+            return Err(CollisionSpecError::CheckEveryZero);
         }
-        let mut cm = CollisionModel::new(robot, &CollisionOptions { mesh_paths }).map_err(|e| ("collision".to_string(), e.to_string()))?;
-        cm.set_self_collision(spec.self_collision);
-        for (i, [a, b]) in spec.disabled_pairs.iter().enumerate() {
-            cm.disable_pair(a, b).map_err(|e| (format!("collision.disabled_pairs[{i}]"), e.to_string()))?;
+        let mut builder = CollisionModelBuilder::new(robot, &CollisionOptions { mesh_paths }).map_err(CollisionSpecError::Model)?;
+        builder.self_collision(spec.self_collision);
+        for (index, [a, b]) in spec.disabled_pairs.iter().enumerate() {
+            builder.disable_pair(a, b).map_err(|source| CollisionSpecError::DisabledPair { index, source })?;
         }
         if let Some(p) = srdf {
-            let text =
-                std::fs::read_to_string(p).map_err(|e| ("collision.srdf".to_string(), format!("cannot read `{}`: {e}", p.display())))?;
-            cm.disable_srdf(&text).map_err(|e| ("collision.srdf".to_string(), format!("`{}`: {e}", p.display())))?;
+            builder.disable_srdf_file(p).map_err(CollisionSpecError::Srdf)?;
         }
-        for (k, o) in spec.obstacles.iter().enumerate() {
-            cm.add_obstacle(o.to_obstacle(k)).map_err(|e| (format!("collision.obstacles[{k}]"), e.to_string()))?;
+        for (index, o) in spec.obstacles.iter().enumerate() {
+            builder.add_obstacle(o.to_obstacle(index)).map_err(|source| CollisionSpecError::Obstacle { index, source })?;
         }
+        let cm = builder.build();
         let ws = CollisionWorkspace::new(&robot.model, &cm);
         Ok(Self {
             model: robot.model.clone(),
@@ -226,14 +292,14 @@ impl CollisionMonitor {
         let c = self.cm.check(&self.model, &mut self.ws, q);
         self.checks += 1;
         if let Some(p) = c.closest {
-            if self.min.is_none_or(|(d, _, _)| c.min_clearance < d) {
-                self.min = Some((c.min_clearance, p, t));
+            if self.min.is_none_or(|m| c.min_clearance < m.clearance) {
+                self.min = Some(MinClearance { clearance: c.min_clearance, pair: p, t });
             }
         }
         if let Some(d) = c.deepest {
             self.in_contact += 1;
             if self.first.is_none() {
-                self.first = Some((t, d.pair, d.depth));
+                self.first = Some(FirstHit { t, pair: d.pair, depth: d.depth });
                 if self.stop {
                     self.stopped = true;
                     return true;
@@ -250,10 +316,10 @@ impl CollisionMonitor {
             [a, b]
         };
         CollisionSummary {
-            first_contact: self.first.map(|(t, p, depth)| FirstContact { t, links: names(p), penetration_depth: depth }),
-            min_clearance: self.min.map(|m| m.0),
-            min_clearance_pair: self.min.map(|m| names(m.1)),
-            min_clearance_t: self.min.map(|m| m.2),
+            first_contact: self.first.map(|f| FirstContact { t: f.t, links: names(f.pair), penetration_depth: f.depth }),
+            min_clearance: self.min.map(|m| m.clearance),
+            min_clearance_pair: self.min.map(|m| names(m.pair)),
+            min_clearance_t: self.min.map(|m| m.t),
             checks: self.checks,
             checks_in_contact: self.in_contact,
             pairs: self.cm.n_pairs(),

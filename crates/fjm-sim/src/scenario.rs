@@ -774,7 +774,7 @@ impl LoadedScenario {
             let robot = self.load_robot()?;
             let paths = spec.mesh_paths.iter().map(|p| self.base_dir.join(p)).collect();
             let srdf = spec.srdf.as_ref().map(|p| self.base_dir.join(p));
-            CollisionMonitor::new(&robot, spec, paths, srdf.as_deref()).map(Some).map_err(|(key, message)| invalid(key, message))
+            CollisionMonitor::new(&robot, spec, paths, srdf.as_deref()).map(Some).map_err(|e| invalid(e.key(), e.to_string()))
         };
         inner().map_err(|e| self.context(e))
     }
