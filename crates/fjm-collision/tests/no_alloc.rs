@@ -1,50 +1,16 @@
 //! `CollisionModel::check` does not allocate while no pair is in contact: a counting global
 //! allocator sees no allocation over many checks of the Panda near a table and the floor.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::path::Path;
-
 use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape};
+use fjm_testkit::alloc::allocations;
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count() -> usize {
-    ALLOCS.with(Cell::get)
-}
-
-fn bump() {
-    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
+fjm_testkit::counting_allocator!();
 
 /// parry's penetration depth (EPA) allocates its own buffers, so only a check without
 /// contacts is allocation-free.
 #[test]
 fn check_without_contact_does_not_allocate() {
-    let robot = fjm_urdf::load_urdf(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/panda.urdf")).unwrap();
+    let robot = fjm_urdf::load_urdf(&fjm_testkit::fixtures::robot_urdf("panda")).unwrap();
     let mut cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
     cm.add_obstacle(Obstacle {
         name: "table".into(),
@@ -65,10 +31,12 @@ fn check_without_contact_does_not_allocate() {
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
     let qs =
         [[0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785], [0.0, -0.5, 0.0, -2.0, 0.0, 1.571, 0.0], [0.3, -0.3, -0.4, -1.5, 1.0, 2.5, -0.5]];
-    let before = count();
-    for k in 0..300 {
-        let c = cm.check(&robot.model, &mut ws, &qs[k % 3]);
-        assert!(!c.in_contact(), "{:?}", qs[k % 3]);
-    }
-    assert_eq!(count() - before, 0);
+    let mut contacts = 0;
+    let n = allocations(|| {
+        for k in 0..300 {
+            contacts += usize::from(cm.check(&robot.model, &mut ws, &qs[k % 3]).in_contact());
+        }
+    });
+    assert_eq!(contacts, 0, "the configurations must be clear of contact");
+    assert_eq!(n, 0, "300 checks allocated {n} times");
 }

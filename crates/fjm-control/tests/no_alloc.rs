@@ -1,44 +1,14 @@
-//! `Controller::compute` and `Reference::sample` do not allocate (counting global allocator).
-#![allow(unsafe_code)] // a counting global allocator needs `unsafe impl GlobalAlloc`
+//! `Controller::compute` and `Reference::sample` do not allocate (fjm-testkit's counting
+//! allocator, this thread only).
 
 mod common;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
 use common::{drives, planar2, trajectory};
 use fjm_control::{build_controller, ConsistentReference, ControllerSpec, Reference, ReferenceSample};
 use fjm_plant::FjmModel;
+use fjm_testkit::alloc::allocations;
 
-struct Counting;
-
-thread_local! {
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        COUNT.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations<F: FnMut()>(mut f: F) -> usize {
-    let before = COUNT.with(|c| c.get());
-    f();
-    COUNT.with(|c| c.get()) - before
-}
-
-#[test]
-fn the_counter_counts() {
-    assert!(allocations(|| drop(std::hint::black_box(Vec::<u8>::with_capacity(1)))) >= 1);
-}
+fjm_testkit::counting_allocator!();
 
 #[test]
 fn controller_steps_do_not_allocate() {

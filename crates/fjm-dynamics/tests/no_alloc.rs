@@ -2,78 +2,15 @@
 //! workspace and the outputs are built (Pinocchio's `set_is_malloc_allowed(false)`, RBD.jl's
 //! `@allocated == 0`).
 //!
-//! Only allocations made on the measuring thread while it has counting switched on are
-//! counted, so the test harness's own threads cannot disturb the result.
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+//! The counter is fjm-testkit's (this thread only; it checks that it counts before each
+//! measurement).
 
 use fjm_dynamics::random::{random_model, random_state, SplitMix64, Topology};
 use fjm_dynamics::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, Model, Workspace};
+use fjm_testkit::alloc::allocations;
 use nalgebra::DMatrix;
 
-struct Counting;
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note() {
-    // `try_with`: the thread-locals may already be gone while a thread shuts down.
-    let _ = ARMED.try_with(|armed| {
-        if armed.get() {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        }
-    });
-}
-
-#[allow(unsafe_code)]
-// SAFETY: every call is forwarded unchanged to `System`; counting touches only const-initialised
-// thread-locals (no allocation, no re-entrance).
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Number of allocations `f` makes on this thread.
-fn allocations(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(0));
-    ARMED.with(|a| a.set(true));
-    f();
-    ARMED.with(|a| a.set(false));
-    COUNT.with(|c| c.get())
-}
-
-#[test]
-fn the_counter_sees_an_allocation() {
-    let n = allocations(|| {
-        let v: Vec<u8> = Vec::with_capacity(1);
-        std::hint::black_box(&v);
-    });
-    assert_eq!(n, 1, "the counting allocator must see Vec::with_capacity(1)");
-    let b = allocations(|| {
-        std::hint::black_box(Box::new([0.0f64; 4]));
-    });
-    assert_eq!(b, 1);
-    assert_eq!(allocations(|| {}), 0);
-}
+fjm_testkit::counting_allocator!();
 
 /// Everything a call needs, built before counting starts.
 struct Bufs<'m> {

@@ -135,8 +135,9 @@ fn channels_enter_the_plant_as_in_eq_7() {
     let mut disturbed = [0.0; 8];
     p.derivatives(&mut ws, 1.0, &x, &u, &DisturbanceInputs::new(&d, None), &mut disturbed);
     // Motor block: Δθ̈m = (F_a f_a + d_m)/J.
-    assert!((disturbed[6] - nominal[6] - 2.0 * 0.003 / 2e-5).abs() < 1e-9);
-    assert!((disturbed[7] - nominal[7] - 0.001 / 2e-5).abs() < 1e-9);
+    let j = p.rotor_inertia();
+    assert!((disturbed[6] - nominal[6] - 2.0 * 0.003 / j[0]).abs() < 1e-9);
+    assert!((disturbed[7] - nominal[7] - 0.001 / j[1]).abs() < 1e-9);
     // Link block: Δq̈ = D⁻¹ [0.5, −0.2].
     let mut dm = nalgebra::DMatrix::zeros(2, 2);
     fjm_dynamics::crba(p.rigid(), &mut fjm_dynamics::Workspace::new(p.rigid()), &x[..2], &mut dm);

@@ -1,61 +1,16 @@
 //! The hot calls do not allocate: `derivatives` (with and without disturbances), `drift`,
-//! `energy` and an RK4 step, counted by a global allocator (this thread only).
-#![allow(unsafe_code)]
+//! `energy` and an RK4 step, counted by fjm-testkit's allocator (this thread only).
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use common::planar2;
 use fjm_plant::{Channel, DisturbanceInputs, Disturbances, PlantWorkspace, Rk4, Term};
+use fjm_testkit::alloc::allocations;
 
-struct Counting;
-
-thread_local! {
-    static COUNT: Cell<Option<usize>> = const { Cell::new(None) };
-}
-
-fn note() {
-    // try_with: the thread-local may already be gone during thread teardown.
-    let _ = COUNT.try_with(|c| {
-        if let Some(n) = c.get() {
-            c.set(Some(n + 1));
-        }
-    });
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static ALLOC: Counting = Counting;
-
-fn allocations(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(Some(0)));
-    f();
-    COUNT.with(|c| c.replace(None)).unwrap()
-}
+fjm_testkit::counting_allocator!();
 
 #[test]
 fn hot_calls_do_not_allocate() {
-    assert!(allocations(|| drop(std::hint::black_box(vec![1u8; 16]))) > 0, "the counter counts");
-
     let p = planar2();
     let mut ws = PlantWorkspace::new(&p);
     let (x0, u) = p.equilibrium(&mut ws, &[0.3, -0.2]);

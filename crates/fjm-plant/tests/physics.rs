@@ -40,14 +40,15 @@ fn energy_is_conserved_without_damping_input_or_disturbance() {
 fn energy_rate_equals_power_of_input_and_dampings() {
     // dE/dt = U·θ̇m (torque input) − B θ̇m² − b_l q̇²: checked by a central difference along ẋ.
     let p = planar2();
+    let (nn, b, bl) = (1.0 / p.reduction()[0], p.motor_damping(), p.link_damping());
     let mut ws = PlantWorkspace::new(&p);
     let mut rng = SplitMix64::new(7);
     for _ in 0..5 {
         let x: Vec<f64> = (0..8).map(|k| if k < 4 { rng.range(-1.0, 1.0) } else { rng.range(-2.0, 2.0) }).collect();
         let mut x = x;
         // θm = N (q + δ) with a small deflection δ (keeps the central difference accurate).
-        x[2] = 100.0 * (x[0] + 0.01 * x[2]);
-        x[3] = 100.0 * (x[1] + 0.01 * x[3]);
+        x[2] = nn * (x[0] + 0.01 * x[2]);
+        x[3] = nn * (x[1] + 0.01 * x[3]);
         let u = [rng.range(-0.2, 0.2), rng.range(-0.2, 0.2)];
         let mut xd = vec![0.0; 8];
         p.derivatives(&mut ws, 0.0, &x, &u, &DisturbanceInputs::NONE, &mut xd);
@@ -55,7 +56,7 @@ fn energy_rate_equals_power_of_input_and_dampings() {
         let xp: Vec<f64> = x.iter().zip(&xd).map(|(a, b)| a + eps * b).collect();
         let xm: Vec<f64> = x.iter().zip(&xd).map(|(a, b)| a - eps * b).collect();
         let de = (p.energy(&mut ws, &xp) - p.energy(&mut ws, &xm)) / (2.0 * eps);
-        let power: f64 = (0..2).map(|i| u[i] * x[6 + i] - 2e-5 * x[6 + i] * x[6 + i] - 0.05 * x[4 + i] * x[4 + i]).sum();
+        let power: f64 = (0..2).map(|i| u[i] * x[6 + i] - b[i] * x[6 + i] * x[6 + i] - bl[i] * x[4 + i] * x[4 + i]).sum();
         assert!((de - power).abs() < 1e-5 * (1.0 + power.abs()), "dE/dt {de} vs power {power}");
     }
 }
@@ -65,12 +66,13 @@ fn static_equilibrium_stays_put() {
     let p = planar2();
     let mut ws = PlantWorkspace::new(&p);
     let (x_star, u_star) = p.equilibrium(&mut ws, &[0.4, -0.7]);
-    // θm* = N (q + g/Ks), U* = g/N for torque input.
+    // θm* = N (q + g/Ks), U* = g/N for torque input (N, Ks read from the plant).
     let mut g = [0.0; 2];
     fjm_dynamics::gravity(p.rigid(), &mut Workspace::new(p.rigid()), &[0.4, -0.7], &mut g);
     for i in 0..2 {
-        assert!((x_star[2 + i] - 100.0 * (x_star[i] + g[i] / 2000.0)).abs() < 1e-10);
-        assert!((u_star[i] - g[i] / 100.0).abs() < 1e-14);
+        let (nn, ks) = (1.0 / p.reduction()[i], p.stiffness()[i]);
+        assert!((x_star[2 + i] - nn * (x_star[i] + g[i] / ks)).abs() < 1e-10);
+        assert!((u_star[i] - g[i] / nn).abs() < 1e-14);
     }
     let mut x = x_star.clone();
     let mut rk = Rk4::new(8);

@@ -1,49 +1,15 @@
 //! The loop body does not allocate: a counting global allocator sees the same number of
-//! allocations for a run of N and of 4N control periods (setup only).
+//! allocations for a run of N and of 4N control periods (setup only; fjm-testkit's counter,
+//! this thread only).
 
 mod common;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
 use common::{planar2, MotorPd};
 use fjm_control::{ConsistentReference, LinkTrajectory, Reference, Signal};
 use fjm_plant::{Channel, Disturbances, Term};
 use fjm_sim::{Clock, Simulation};
 
-struct Counting;
-
-thread_local! {
-    /// Allocations made by this thread (tests run on several threads).
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count() -> usize {
-    ALLOCS.with(Cell::get)
-}
-
-fn bump() {
-    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
+fjm_testkit::counting_allocator!();
 
 fn allocations(intervals: usize, controller: Box<dyn fjm_control::Controller>, ts: f64) -> usize {
     let m = planar2();
@@ -67,12 +33,12 @@ fn allocations(intervals: usize, controller: Box<dyn fjm_control::Controller>, t
         x0,
         clock: Clock { ts, h: ts / 2.0, substeps: 2, intervals },
     };
-    let before = count();
-    let res = sim.run();
-    let after = count();
+    let mut res = None;
+    let n = fjm_testkit::alloc::allocations(|| res = Some(sim.run()));
+    let res = res.unwrap();
     assert!(res.divergence.is_none());
     assert_eq!(res.record.len(), intervals + 1);
-    after - before
+    n
 }
 
 #[test]

@@ -1,36 +1,13 @@
 //! Robots and small test controllers shared by the integration tests.
-#![allow(dead_code)]
-
-use std::path::{Path, PathBuf};
+#![allow(dead_code, unused_imports)]
 
 use fjm_control::{Controller, ReferenceSample};
-use fjm_plant::{load_drive_file, DriveHint, FjmModel};
 
-/// The repository root.
-pub fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("repo root")
-}
-
-/// The planar2 benchmark arm with its drive file (design note §3.2).
-pub fn planar2() -> FjmModel {
-    let dir = repo().join("robots/planar2");
-    let robot = fjm_urdf::load_urdf(&dir.join("planar2.urdf")).expect("planar2.urdf");
-    let hints: Vec<DriveHint> = robot
-        .drive_hints
-        .iter()
-        .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
-        .collect();
-    let drives = load_drive_file(dir.join("planar2.drives.toml"), robot.model.joint_names(), &hints).expect("drives");
-    FjmModel::new(robot.model, drives).expect("plant")
-}
-
-/// A scratch directory unique to this test process and `name`.
-pub fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fjm-sim-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
+pub use fjm_testkit::cli::scratch;
+pub use fjm_testkit::fixtures::repo;
+/// The planar2 benchmark arm with its benchmark drives (fjm-testkit; checked there against
+/// robots/planar2's URDF and drive file).
+pub use fjm_testkit::models::planar2;
 
 /// PD on the motor position around the reference: `u = kp (θm_d − θm) + kd (θ̇m_d − θ̇m)`,
 /// no internal states, diagnostics `e_0 …` (the motor errors).
