@@ -14,6 +14,8 @@
 //! - a `<mimic>` on a movable joint loads: the joint stays an independent degree of freedom
 //!   (as Pinocchio does by default) and a warning says so; a `<mimic>` on a fixed joint is
 //!   ignored; a `<mimic>` naming a joint that does not exist is an error;
+//! - `<collision>` and `<visual>` (with material colours) are read as plain data
+//!   ([`Robot::collisions`], [`Robot::visuals`]; [`mesh`] resolves mesh file names);
 //! - meshes, `package://` references, `<gazebo>` and `<dynamics>` do not enter the rigid
 //!   dynamics; `<transmission>` only yields [`DriveHint`]s (Drake's `drake:rotor_inertia`,
 //!   `drake:gear_ratio`, ROS `mechanicalReduction`).
@@ -52,6 +54,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod mesh;
 pub mod repair;
 mod xml;
 
@@ -84,6 +87,9 @@ pub struct Robot {
     pub source: Option<PathBuf>,
     /// Every `<collision>` element, as written (plain data; `fjm-collision` makes shapes).
     pub collisions: Vec<LinkCollision>,
+    /// Every `<visual>` element that reads (plain data, for drawing; a bad one is a warning),
+    /// in document order, with the colour of a material referenced by name resolved.
+    pub visuals: Vec<LinkVisual>,
     /// Links without `<inertial>` whose mass properties were filled in by
     /// [`parse_urdf_filling_inertia`] (empty otherwise), in document order.
     pub filled_inertia: Vec<String>,
@@ -107,7 +113,37 @@ pub struct LinkCollision {
     pub geometry: CollisionGeometry,
 }
 
-/// A URDF collision geometry (centred at its frame; a cylinder's axis is z).
+/// One `<visual>` element of a link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkVisual {
+    /// The link it belongs to.
+    pub link: String,
+    /// `<visual name>`, when given.
+    pub name: Option<String>,
+    /// `<origin xyz>`: the geometry frame's position in the link frame (m).
+    pub xyz: [f64; 3],
+    /// `<origin rpy>`: roll, pitch, yaw of the geometry frame (rad).
+    pub rpy: [f64; 3],
+    /// The geometry (the same kinds as a `<collision>`).
+    pub geometry: CollisionGeometry,
+    /// `<material>`, when given.
+    pub material: Option<VisualMaterial>,
+}
+
+/// The `<material>` of a `<visual>`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VisualMaterial {
+    /// `<material name>`.
+    pub name: Option<String>,
+    /// Red, green, blue, alpha in [0, 1]: the inline `<color rgba>`, else that of the
+    /// top-level `<material>` of the same name; `None` when neither gives one.
+    pub rgba: Option<[f64; 4]>,
+    /// `<texture filename>`, as written (not read).
+    pub texture: Option<String>,
+}
+
+/// A URDF geometry of a `<collision>` or `<visual>` (centred at its frame; a cylinder's axis
+/// is z).
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum CollisionGeometry {
@@ -313,6 +349,12 @@ fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
     }
 
     let collisions: Vec<LinkCollision> = facts.links.iter().flat_map(|lf| lf.collisions.iter().cloned()).collect();
+    let mut visuals: Vec<LinkVisual> = facts.links.iter().flat_map(|lf| lf.visuals.iter().cloned()).collect();
+    for m in visuals.iter_mut().filter_map(|v| v.material.as_mut()) {
+        if m.rgba.is_none() {
+            m.rgba = m.name.as_ref().and_then(|n| facts.materials.iter().find(|(k, _)| k == n)).map(|(_, c)| *c);
+        }
+    }
     let mut filled_inertia = Vec::new();
     let mut repaired_inertia = Vec::new();
     let mut b = ModelBuilder::new();
@@ -360,7 +402,7 @@ fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
             h.effort = (e.is_finite() && e > 0.0).then_some(e);
         }
     }
-    Ok(Robot { name: u.name, model, joints, drive_hints, warnings, source: None, collisions, filled_inertia, repaired_inertia })
+    Ok(Robot { name: u.name, model, joints, drive_hints, warnings, source: None, collisions, visuals, filled_inertia, repaired_inertia })
 }
 
 /// `<inertial>` to the builder's form: inertia rotated from the `<origin rpy>` frame to the

@@ -17,6 +17,8 @@ pub(crate) struct LinkFacts {
     pub(crate) has_inertial: bool,
     /// Its `<collision>` elements, in document order.
     pub(crate) collisions: Vec<crate::LinkCollision>,
+    /// Its `<visual>` elements, in document order (materials not yet resolved by name).
+    pub(crate) visuals: Vec<crate::LinkVisual>,
 }
 
 /// Facts about one top-level `<joint>`, in document order.
@@ -60,6 +62,8 @@ pub(crate) struct Facts {
     pub(crate) links: Vec<LinkFacts>,
     pub(crate) joints: Vec<JointFacts>,
     pub(crate) transmissions: Vec<TransmissionFacts>,
+    /// Top-level `<material name>` colours, in document order.
+    pub(crate) materials: Vec<(String, [f64; 4])>,
     pub(crate) warnings: Vec<String>,
 }
 
@@ -348,7 +352,7 @@ pub(crate) fn prepass(doc: &Document<'_>) -> Result<Facts, UrdfError> {
     if root.tag_name().name() != "robot" {
         return Err(xml_err(format!("the root element is <{}> (line {}), expected <robot>", root.tag_name().name(), line_of(doc, root))));
     }
-    let mut facts = Facts { links: Vec::new(), joints: Vec::new(), transmissions: Vec::new(), warnings: Vec::new() };
+    let mut facts = Facts { links: Vec::new(), joints: Vec::new(), transmissions: Vec::new(), materials: Vec::new(), warnings: Vec::new() };
     let version = root.attribute("version").unwrap_or("1.0").trim().to_string();
     let quat_supported = !matches!(version.as_str(), "1.0" | "1");
     if root.attribute("name").is_none_or(|n| n.trim().is_empty()) {
@@ -377,7 +381,18 @@ pub(crate) fn prepass(doc: &Document<'_>) -> Result<Facts, UrdfError> {
                         collisions.push(lc);
                     }
                 }
-                facts.links.push(LinkFacts { has_inertial: inertial.is_some(), collisions });
+                let mut visuals = Vec::new();
+                for v in children(top, "visual") {
+                    if let Some(lv) = visual(doc, top, v, &mut facts.warnings) {
+                        visuals.push(lv);
+                    }
+                }
+                facts.links.push(LinkFacts { has_inertial: inertial.is_some(), collisions, visuals });
+            }
+            "material" => {
+                if let (Some(name), Some(rgba)) = (top.attribute("name"), material_color(doc, top, top, &mut facts.warnings)) {
+                    facts.materials.push((name.to_string(), rgba));
+                }
             }
             "joint" => {
                 require_attr(doc, top, &[], top, "name")?;
@@ -430,7 +445,73 @@ fn collision(
     c: Node<'_, '_>,
     warnings: &mut Vec<String>,
 ) -> Result<Option<crate::LinkCollision>, UrdfError> {
-    use crate::{CollisionGeometry, LinkCollision};
+    let link = top.attribute("name").unwrap_or_default().to_string();
+    Ok(placed_geometry(doc, top, c, "collision", warnings)?.map(|(xyz, rpy, geometry)| crate::LinkCollision {
+        link,
+        name: c.attribute("name").map(str::to_string),
+        xyz,
+        rpy,
+        geometry,
+    }))
+}
+
+/// Reads one `<visual>` of link `top` with the checks of a `<collision>`; since a visual
+/// never enters the dynamics or the collision checks, a bad one is a warning (the link is
+/// drawn without it), not an error. The material's colour is its inline `<color rgba>`;
+/// a colour given only by name is resolved later against the top-level materials.
+fn visual(doc: &Document<'_>, top: Node<'_, '_>, v: Node<'_, '_>, warnings: &mut Vec<String>) -> Option<crate::LinkVisual> {
+    let link = top.attribute("name").unwrap_or_default().to_string();
+    let (xyz, rpy, geometry) = match placed_geometry(doc, top, v, "visual", warnings) {
+        Ok(Some(g)) => g,
+        Ok(None) => return None,
+        Err(e) => {
+            warnings.push(format!("{e}; link `{link}` is drawn without this <visual>"));
+            return None;
+        }
+    };
+    let material = children(v, "material").next().map(|m| crate::VisualMaterial {
+        name: m.attribute("name").map(str::to_string),
+        rgba: material_color(doc, top, m, warnings),
+        texture: children(m, "texture").next().and_then(|t| t.attribute("filename")).map(str::to_string),
+    });
+    Some(crate::LinkVisual { link, name: v.attribute("name").map(str::to_string), xyz, rpy, geometry, material })
+}
+
+/// The `<color rgba>` of a `<material>` (four numbers in [0, 1]); a bad one is a warning.
+fn material_color(doc: &Document<'_>, top: Node<'_, '_>, m: Node<'_, '_>, warnings: &mut Vec<String>) -> Option<[f64; 4]> {
+    let c = children(m, "color").next()?;
+    let text = c.attribute("rgba")?;
+    let where_ = || {
+        if top == m {
+            format!("<material name=\"{}\"> <color> attribute `rgba` (line {})", m.attribute("name").unwrap_or(""), line_of(doc, c))
+        } else {
+            location(doc, top, &["visual", "material", "color"], Some("rgba"), c)
+        }
+    };
+    match parse_numbers(text, 4) {
+        Ok(v) if v.iter().all(|x| (0.0..=1.0).contains(x)) => Some([v[0], v[1], v[2], v[3]]),
+        Ok(_) => {
+            warnings.push(format!("{}: each component must be in [0, 1], got `{text}`; colour ignored", where_()));
+            None
+        }
+        Err(e) => {
+            warnings.push(format!("{}: {e}; colour ignored", where_()));
+            None
+        }
+    }
+}
+
+/// The `<origin>` and `<geometry>` of a `<collision>` or `<visual>` element (`el`), strictly:
+/// finite numbers, positive sizes, one geometry. `Ok(None)` (and a warning) for an unknown
+/// geometry kind.
+fn placed_geometry(
+    doc: &Document<'_>,
+    top: Node<'_, '_>,
+    c: Node<'_, '_>,
+    el: &'static str,
+    warnings: &mut Vec<String>,
+) -> Result<Option<([f64; 3], [f64; 3], crate::CollisionGeometry)>, UrdfError> {
+    use crate::CollisionGeometry;
     let link = top.attribute("name").unwrap_or_default().to_string();
     let num = |path: &[&str], node: Node<'_, '_>, attr: &str, n: usize| -> Result<Vec<f64>, UrdfError> {
         let v = require_attr(doc, top, path, node, attr)?;
@@ -449,40 +530,34 @@ fn collision(
     let mut it = children(c, "origin");
     let origin = it.next();
     if let Some(second) = it.next() {
-        return Err(xml_err(format!("{}: <origin> may appear only once", location(doc, top, &["collision", "origin"], None, second))));
+        return Err(xml_err(format!("{}: <origin> may appear only once", location(doc, top, &[el, "origin"], None, second))));
     }
     let (mut xyz, mut rpy) = ([0.0; 3], [0.0; 3]);
     if let Some(o) = origin {
         for (attr, out) in [("xyz", &mut xyz), ("rpy", &mut rpy)] {
             if o.attribute(attr).is_some() {
-                out.copy_from_slice(&num(&["collision", "origin"], o, attr, 3)?);
+                out.copy_from_slice(&num(&[el, "origin"], o, attr, 3)?);
             }
         }
     }
     let geoms: Vec<Node<'_, '_>> = children(c, "geometry").collect();
     let g = match geoms.as_slice() {
         [g] => *g,
-        [] => return Err(xml_err(format!("{}: missing <geometry>", location(doc, top, &["collision"], None, c)))),
+        [] => return Err(xml_err(format!("{}: missing <geometry>", location(doc, top, &[el], None, c)))),
         [_, second, ..] => {
-            return Err(xml_err(format!(
-                "{}: <geometry> may appear only once",
-                location(doc, top, &["collision", "geometry"], None, *second)
-            )))
+            return Err(xml_err(format!("{}: <geometry> may appear only once", location(doc, top, &[el, "geometry"], None, *second))))
         }
     };
     let shapes: Vec<Node<'_, '_>> = g.children().filter(|n| n.is_element()).collect();
     let s = match shapes.as_slice() {
         [s] => *s,
-        [] => return Err(xml_err(format!("{}: empty <geometry>", location(doc, top, &["collision", "geometry"], None, g)))),
+        [] => return Err(xml_err(format!("{}: empty <geometry>", location(doc, top, &[el, "geometry"], None, g)))),
         [_, second, ..] => {
-            return Err(xml_err(format!(
-                "{}: more than one shape in <geometry>",
-                location(doc, top, &["collision", "geometry"], None, *second)
-            )))
+            return Err(xml_err(format!("{}: more than one shape in <geometry>", location(doc, top, &[el, "geometry"], None, *second))))
         }
     };
     let kind = s.tag_name().name();
-    let path = ["collision", "geometry", kind];
+    let path = [el, "geometry", kind];
     let geometry = match kind {
         "box" => {
             let size = num(&path, s, "size", 3)?;
@@ -516,13 +591,13 @@ fn collision(
         }
         other => {
             warnings.push(format!(
-                "{}: unknown geometry <{other}>; link `{link}` has no collision shape from it",
-                location(doc, top, &["collision", "geometry"], None, s)
+                "{}: unknown geometry <{other}>; link `{link}` has no {el} shape from it",
+                location(doc, top, &[el, "geometry"], None, s)
             ));
             return Ok(None);
         }
     };
-    Ok(Some(LinkCollision { link, name: c.attribute("name").map(str::to_string), xyz, rpy, geometry }))
+    Ok(Some((xyz, rpy, geometry)))
 }
 
 /// Checks the numeric attributes and singleton elements below `top`, recursively.

@@ -500,3 +500,44 @@ fn impossible_inertia_is_refused_by_default_and_repaired_on_request() {
             .unwrap();
     assert!(again.repaired_inertia.is_empty() && again.warnings.is_empty());
 }
+
+#[test]
+fn visuals_and_materials_are_read_as_data() {
+    let r = load(
+        r#"<robot name="r">
+      <material name="blue"><color rgba="0 0 1 1"/></material>
+      <link name="base">
+        <visual><geometry><box size="1 2 3"/></geometry><material name="blue"/></visual>
+      </link>
+      <link name="a">
+        <inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+        <visual name="v"><origin xyz="0 0 0.5" rpy="0.1 0 0"/><geometry><cylinder radius="0.1" length="1"/></geometry>
+          <material name="red"><color rgba="1 0 0 0.5"/></material></visual>
+        <visual><geometry><mesh filename="package://p/m.dae" scale="2 2 2"/></geometry><material name="undefined"/></visual>
+        <visual><geometry><sphere radius="-1"/></geometry></visual>
+        <visual><geometry><sphere radius="0.2"/></geometry><material name="x"><color rgba="2 0 0 1"/></material></visual>
+      </link>
+      <joint name="j" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
+    </robot>"#,
+    );
+    assert_eq!(r.visuals.len(), 4, "the visual with a negative radius is dropped");
+    assert_eq!(r.visuals[0].link, "base");
+    assert_eq!(r.visuals[0].material.as_ref().unwrap().rgba, Some([0.0, 0.0, 1.0, 1.0]), "resolved by name");
+    assert_eq!(r.visuals[1].name.as_deref(), Some("v"));
+    assert_eq!(r.visuals[1].xyz, [0.0, 0.0, 0.5]);
+    assert_eq!(r.visuals[1].rpy, [0.1, 0.0, 0.0]);
+    assert_eq!(r.visuals[1].geometry, fjm_urdf::CollisionGeometry::Cylinder { radius: 0.1, length: 1.0 });
+    assert_eq!(r.visuals[1].material.as_ref().unwrap().rgba, Some([1.0, 0.0, 0.0, 0.5]));
+    assert_eq!(r.visuals[2].material.as_ref().unwrap().rgba, None);
+    assert!(
+        matches!(&r.visuals[2].geometry, fjm_urdf::CollisionGeometry::Mesh { filename, scale } if filename == "package://p/m.dae" && *scale == [2.0; 3])
+    );
+    assert_eq!(r.visuals[3].material.as_ref().unwrap().rgba, None, "a colour outside [0, 1] is ignored");
+    assert!(
+        r.warnings.iter().any(|w| w.contains("visual") && w.contains("must be > 0") && w.contains("drawn without")),
+        "{:?}",
+        r.warnings
+    );
+    assert!(r.warnings.iter().any(|w| w.contains("rgba") && w.contains("[0, 1]")), "{:?}", r.warnings);
+    assert!(r.collisions.is_empty());
+}
