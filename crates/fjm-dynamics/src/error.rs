@@ -81,4 +81,13 @@ pub enum ModelError {
         /// The joint.
         joint: String,
     },
+    /// A mimic relation the builder cannot accept (unknown or fixed joint, a joint that mimics
+    /// itself or is given two leaders, a cycle of mimics).
+    #[error("mimic joint `{joint}`: {reason}")]
+    BadMimic {
+        /// The follower joint.
+        joint: String,
+        /// What is wrong.
+        reason: String,
+    },
 }

@@ -11,7 +11,9 @@
 //!   [`forward_kinematics`]
 //!
 //! A [`Model`] is immutable and validated ([`ModelBuilder`]); a [`Workspace`] holds every
-//! buffer, sized once. The hot calls do not allocate. Spatial vectors are ordered
+//! buffer, sized once. Mimic joints ([`ModelBuilder::add_mimic`]) follow their leader: the
+//! model's coordinates are then the independent joints, `q = G q_r + b`, and every algorithm
+//! returns the reduced quantities `Gᵀ D G`, `Gᵀ C G`, `Gᵀ g`, … ([`mimic`]). The hot calls do not allocate. Spatial vectors are ordered
 //! `[angular; linear]` (Featherstone); see [`spatial`].
 //!
 //! ```
@@ -38,6 +40,7 @@
 
 pub mod algorithms;
 pub mod error;
+pub mod mimic;
 pub mod model;
 pub mod random;
 pub mod spatial;
@@ -45,6 +48,7 @@ pub mod workspace;
 
 pub use algorithms::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea};
 pub use error::ModelError;
+pub use mimic::Coupling;
 pub use model::{Axis, Joint, JointLimits, JointSpec, JointType, LinkInertia, Model, ModelBuilder, STANDARD_GRAVITY};
 pub use spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Transform};
 pub use workspace::Workspace;

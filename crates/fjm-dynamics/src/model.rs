@@ -10,6 +10,7 @@ use std::collections::HashMap;
 use nalgebra::{Matrix3, RealField, SymmetricEigen, Vector3};
 
 use crate::error::ModelError;
+use crate::mimic::Coupling;
 use crate::spatial::{axis_angle, ArticulatedInertia, Force, Motion, RigidInertia, Transform};
 
 /// Gravity used when none is given: (0, 0, −9.81) m/s² in the root frame.
@@ -175,6 +176,8 @@ pub struct ModelBuilder {
     joints: Vec<JointSpec>,
     joint_names: HashMap<String, usize>,
     gravity: Option<Vector3<f64>>,
+    /// (follower, leader, multiplier, offset), as added.
+    mimics: Vec<(String, String, f64, f64)>,
 }
 
 /// Inertia of a link as given: mass, centre of mass and inertia at the centre of mass, in
@@ -249,6 +252,30 @@ impl ModelBuilder {
         }
         self.joint_names.insert(spec.name.clone(), self.joints.len());
         self.joints.push(spec);
+        Ok(self)
+    }
+
+    /// Makes joint `follower` follow joint `leader`: `q_follower = multiplier · q_leader +
+    /// offset` (URDF `<mimic>`). The follower then has no degree of freedom of its own: the
+    /// model's coordinates are the independent joints only ([`crate::mimic`]); a chain of
+    /// mimics resolves to its root leader. Both joints must be movable; checked by
+    /// [`ModelBuilder::build`].
+    ///
+    /// # Errors
+    /// [`ModelError::NonFinite`] for a non-finite multiplier or offset;
+    /// [`ModelError::BadMimic`] when the follower already has a leader or is its own leader.
+    pub fn add_mimic(&mut self, follower: &str, leader: &str, multiplier: f64, offset: f64) -> Result<&mut Self, ModelError> {
+        if !multiplier.is_finite() || !offset.is_finite() {
+            return Err(ModelError::NonFinite { what: format!("mimic of joint `{follower}`") });
+        }
+        let bad = |reason: &str| Err(ModelError::BadMimic { joint: follower.to_string(), reason: reason.to_string() });
+        if follower == leader {
+            return bad("a joint cannot mimic itself");
+        }
+        if self.mimics.iter().any(|(f, ..)| f == follower) {
+            return bad("it already mimics another joint");
+        }
+        self.mimics.push((follower.to_string(), leader.to_string(), multiplier, offset));
         Ok(self)
     }
 
@@ -354,7 +381,64 @@ impl ModelBuilder {
         out.base_inertia = base_inertia;
         out.subtree_end = subtree_ends(&out.parent);
         out.check_moving_mass()?;
+        out.dof_names = out.joint_names.clone();
+        if !self.mimics.is_empty() {
+            let coupling = self.resolve_mimics(&out.joint_names)?;
+            out.dof_names = coupling.leader.iter().map(|&b| out.joint_names[b].clone()).collect();
+            out.coupling = Some(coupling);
+        }
         Ok(out)
+    }
+}
+
+impl ModelBuilder {
+    /// `q = G q_r + b` from the mimic relations: each body's root leader, with the composed
+    /// multiplier and offset (`q_f = m₁(m₂ q_l + o₂) + o₁`).
+    fn resolve_mimics(&self, body_joints: &[String]) -> Result<Coupling<f64>, ModelError> {
+        let body_of: HashMap<&str, usize> = body_joints.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect();
+        let nb = body_joints.len();
+        // Direct leader of each body.
+        let mut direct: Vec<Option<(usize, f64, f64)>> = vec![None; nb];
+        for (f, l, m, o) in &self.mimics {
+            let bad = |reason: String| ModelError::BadMimic { joint: f.clone(), reason };
+            let movable = |name: &str| -> Result<usize, ModelError> {
+                match body_of.get(name) {
+                    Some(&b) => Ok(b),
+                    None if self.joint_names.contains_key(name) => Err(bad(format!("joint `{name}` is fixed"))),
+                    None => Err(bad(format!("joint `{name}` does not exist"))),
+                }
+            };
+            let fb = movable(f)?;
+            let lb = movable(l)?;
+            direct[fb] = Some((lb, *m, *o));
+        }
+        let mut root = vec![0usize; nb];
+        let mut multiplier = vec![1.0; nb];
+        let mut offset = vec![0.0; nb];
+        for i in 0..nb {
+            let (mut cur, mut m, mut o) = (i, 1.0, 0.0);
+            let mut steps = 0;
+            while let Some((l, ml, ol)) = direct[cur] {
+                // q_i = m q_cur + o, q_cur = ml q_l + ol
+                o += m * ol;
+                m *= ml;
+                cur = l;
+                steps += 1;
+                if steps > nb {
+                    return Err(ModelError::BadMimic { joint: body_joints[i].clone(), reason: "the mimic relations form a cycle".into() });
+                }
+            }
+            root[i] = cur;
+            multiplier[i] = m;
+            offset[i] = o;
+        }
+        let leader: Vec<usize> = (0..nb).filter(|&i| root[i] == i).collect();
+        let mut dof_of_root = vec![usize::MAX; nb];
+        for (k, &b) in leader.iter().enumerate() {
+            dof_of_root[b] = k;
+        }
+        let dof = root.iter().map(|&r| dof_of_root[r]).collect();
+        Ok(Coupling { dof, multiplier, offset, leader })
     }
 }
 
@@ -441,6 +525,10 @@ pub struct Model<T: RealField + Copy> {
     pub(crate) notes: Vec<String>,
     /// Bodies are numbered depth-first, so the subtree of body `i` is `i..subtree_end[i]`.
     pub(crate) subtree_end: Vec<usize>,
+    /// Names of the independent coordinates (= `joint_names` without mimic joints).
+    pub(crate) dof_names: Vec<String>,
+    /// `q = G q_r + b` when some joints mimic others.
+    pub(crate) coupling: Option<Coupling<T>>,
 }
 
 impl<T: RealField + Copy> Model<T> {
@@ -461,22 +549,47 @@ impl<T: RealField + Copy> Model<T> {
             link_frames: Vec::new(),
             notes: Vec::new(),
             subtree_end: Vec::new(),
+            dof_names: Vec::new(),
+            coupling: None,
         }
     }
 
-    /// Number of degrees of freedom `nv` (= number of moving bodies).
+    /// Number of degrees of freedom `nv`: the moving bodies, less the mimic joints that follow
+    /// a leader ([`Model::coupling`]). Every algorithm takes `q`, `q̇`, `q̈`, `τ` of this length.
     pub fn nv(&self) -> usize {
+        self.dof_names.len()
+    }
+
+    /// Number of moving bodies `nb` (one movable joint each, mimic joints included). Body
+    /// accessors ([`Model::parent`], [`Model::limits`], [`Workspace::body_transform`](crate::Workspace::body_transform), …) take `0..nb`.
+    pub fn nb(&self) -> usize {
         self.nb
     }
 
-    /// Names of the movable joints, in the order of `q`.
+    /// Names of the independent joints, in the order of `q` (nv; without mimic followers).
     pub fn joint_names(&self) -> &[String] {
+        &self.dof_names
+    }
+
+    /// Index in `q` of an independent joint by name (`None` for a mimic follower or an
+    /// unknown name).
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.dof_names.iter().position(|n| n == name)
+    }
+
+    /// Names of the joints of the bodies, in body order (nb; mimic followers included).
+    pub fn body_joint_names(&self) -> &[String] {
         &self.joint_names
     }
 
-    /// Index of a movable joint by name.
-    pub fn joint_index(&self, name: &str) -> Option<usize> {
+    /// Body index of a movable joint by name (mimic followers included).
+    pub fn body_index(&self, name: &str) -> Option<usize> {
         self.joint_names.iter().position(|n| n == name)
+    }
+
+    /// The mimic map `q = G q_r + b`, when some joints follow a leader.
+    pub fn coupling(&self) -> Option<&Coupling<T>> {
+        self.coupling.as_ref()
     }
 
     /// Name of the link that carries body `i` (the child link of joint `i`).
@@ -687,18 +800,32 @@ impl Model<f64> {
             link_frames: self.link_frames.iter().map(|(n, b, x)| (n.clone(), *b, x.cast())).collect(),
             notes: self.notes.clone(),
             subtree_end: self.subtree_end.clone(),
+            dof_names: self.dof_names.clone(),
+            coupling: self.coupling.as_ref().map(|c| c.cast()),
         }
     }
 
-    /// A copy with every body's mass and inertia scaled by `factor[i]` (plant perturbation
-    /// studies: the controller keeps the nominal model). The centre of mass is unchanged.
+    /// The same tree with every mimic joint independent (nv = nb): the full-coordinate model
+    /// that the reduced dynamics projects (`D_r = Gᵀ D G`, …).
+    pub fn without_mimic(&self) -> Model<f64> {
+        let mut m = self.clone();
+        m.coupling = None;
+        m.dof_names = m.joint_names.clone();
+        m
+    }
+
+    /// A copy with every body's mass and inertia scaled by `factor[k]`, one factor per
+    /// degree of freedom (a mimic follower's body takes its leader's factor); plant
+    /// perturbation studies: the controller keeps the nominal model. The centre of mass is
+    /// unchanged.
     ///
     /// # Panics
     /// If `factor.len() != nv` or a factor is not positive and finite.
     pub fn with_scaled_inertias(&self, factor: &[f64]) -> Model<f64> {
-        assert_eq!(factor.len(), self.nb, "expected nv = {} factors, got {}", self.nb, factor.len());
+        assert_eq!(factor.len(), self.nv(), "expected nv = {} factors, got {}", self.nv(), factor.len());
         let mut m = self.clone();
-        for (i, &k) in factor.iter().enumerate() {
+        for i in 0..self.nb {
+            let k = factor[self.coupling.as_ref().map_or(i, |c| c.dof[i])];
             assert!(k.is_finite() && k > 0.0, "inertia scale factor must be positive, got {k}");
             m.inertia[i] = RigidInertia { m: m.inertia[i].m * k, h: m.inertia[i].h * k, i: m.inertia[i].i * k };
         }

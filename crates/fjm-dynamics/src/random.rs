@@ -69,7 +69,25 @@ pub fn random_link_inertia(rng: &mut SplitMix64) -> LinkInertia {
 /// general axes, some prismatic joints (when `with_prismatic`), and one fixed joint with a
 /// massive child every fourth body (exercises the merge).
 pub fn random_model(n: usize, seed: u64, topology: Topology, with_prismatic: bool) -> Model<f64> {
+    random_builder(n, &mut SplitMix64::new(seed), topology, with_prismatic).build().expect("random models are valid")
+}
+
+/// [`random_model`] where every third movable joint (`joint2`, `joint5`, …) mimics an
+/// earlier one (`joint{i}` follows `joint{i-1}` or `joint{i-2}`, so chains of mimics occur)
+/// with a multiplier in ±[0.5, 2] and an offset in [−0.5, 0.5]: nv < nb.
+pub fn random_mimic_model(n: usize, seed: u64, topology: Topology, with_prismatic: bool) -> Model<f64> {
     let mut rng = SplitMix64::new(seed);
+    let mut b = random_builder(n, &mut rng, topology, with_prismatic);
+    for i in (2..n).step_by(3) {
+        let leader = i - 1 - rng.below(2);
+        let m = rng.range(0.5, 2.0) * if rng.below(2) == 0 { -1.0 } else { 1.0 };
+        b.add_mimic(&format!("joint{i}"), &format!("joint{leader}"), m, rng.range(-0.5, 0.5)).expect("fresh follower");
+    }
+    b.build().expect("random models are valid")
+}
+
+fn random_builder(n: usize, rng: &mut SplitMix64, topology: Topology, with_prismatic: bool) -> ModelBuilder {
+    let mut rng = rng;
     let mut b = ModelBuilder::new();
     b.add_link("base", None).expect("fresh name");
     let mut link_names = vec!["base".to_string()];
@@ -125,7 +143,7 @@ pub fn random_model(n: usize, seed: u64, topology: Topology, with_prismatic: boo
         movable.push(name.clone());
         link_names.push(tip);
     }
-    b.build().expect("random models are valid")
+    b
 }
 
 /// A random state `(q, q̇, q̈/τ)` with entries in [−π, π), [−2, 2) and [−5, 5).

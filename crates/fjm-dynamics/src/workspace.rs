@@ -1,6 +1,6 @@
 //! The [`Workspace`]: every buffer an algorithm needs, sized once from a [`Model`].
 
-use nalgebra::RealField;
+use nalgebra::{DMatrix, RealField};
 
 use crate::algorithms::BiasInertia;
 use crate::model::Model;
@@ -51,12 +51,33 @@ pub struct Workspace<T: RealField + Copy> {
     pub(crate) ic0: Vec<RigidInertia<T>>,
     /// World-frame composite `⁰Bᶜ_i = Σ B(⁰I_k, ⁰v_k)` over the subtree (nb, 6×6 in two blocks).
     pub(crate) bc0: Vec<BiasInertia<T>>,
+    //---- mimic joints (reduced coordinates)
+    /// Full-coordinate buffers, present when the model has a [`crate::Coupling`].
+    pub(crate) mimic: Option<Box<MimicBuffers<T>>>,
+    pub(crate) nv: usize,
+}
+
+/// Full-coordinate buffers of a model with mimic joints.
+#[derive(Clone, Debug)]
+pub(crate) struct MimicBuffers<T: RealField + Copy> {
+    /// `q = G q_r + b`, `q̇ = G q̇_r`, `q̈ = G q̈_r` (nb).
+    pub(crate) q: Vec<T>,
+    pub(crate) qd: Vec<T>,
+    pub(crate) qdd: Vec<T>,
+    /// Full-coordinate joint forces (nb).
+    pub(crate) tau: Vec<T>,
+    /// Full-coordinate `D` or `C` (nb × nb).
+    pub(crate) full: DMatrix<T>,
+    /// Reduced mass matrix and its Cholesky factor (nv × nv).
+    pub(crate) reduced: DMatrix<T>,
+    /// Reduced right-hand side (nv).
+    pub(crate) rhs: Vec<T>,
 }
 
 impl<T: RealField + Copy> Workspace<T> {
     /// Buffers sized for `model`.
     pub fn new(model: &Model<T>) -> Self {
-        let nb = model.nv();
+        let nb = model.nb();
         Self {
             nb,
             xup: vec![Transform::identity(); nb],
@@ -76,11 +97,29 @@ impl<T: RealField + Copy> Workspace<T> {
             sd0: vec![Motion::zero(); nb],
             ic0: vec![RigidInertia::zero(); nb],
             bc0: vec![BiasInertia::zero(); nb],
+            mimic: model.coupling().map(|c| {
+                let nv = c.nv();
+                Box::new(MimicBuffers {
+                    q: vec![T::zero(); nb],
+                    qd: vec![T::zero(); nb],
+                    qdd: vec![T::zero(); nb],
+                    tau: vec![T::zero(); nb],
+                    full: DMatrix::zeros(nb, nb),
+                    reduced: DMatrix::zeros(nv, nv),
+                    rhs: vec![T::zero(); nv],
+                })
+            }),
+            nv: model.nv(),
         }
     }
 
-    /// Number of bodies this workspace was sized for.
+    /// Number of degrees of freedom this workspace was sized for.
     pub fn nv(&self) -> usize {
+        self.nv
+    }
+
+    /// Number of bodies this workspace was sized for.
+    pub fn nb(&self) -> usize {
         self.nb
     }
 
@@ -97,9 +136,23 @@ impl<T: RealField + Copy> Workspace<T> {
     }
 
     /// # Panics
+    /// If the workspace was not built for a model with this many bodies.
+    #[inline(always)]
+    pub(crate) fn check_tree(&self, model: &Model<T>) {
+        assert_eq!(self.nb, model.nb(), "workspace sized for nb = {}, model has nb = {}", self.nb, model.nb());
+    }
+
+    /// # Panics
     /// If the workspace was not built for a model of this size.
     #[inline(always)]
     pub(crate) fn check(&self, model: &Model<T>) {
-        assert_eq!(self.nb, model.nv(), "workspace sized for nv = {}, model has nv = {}", self.nb, model.nv());
+        assert!(
+            self.nb == model.nb() && self.nv == model.nv() && self.mimic.is_some() == model.coupling().is_some(),
+            "workspace sized for nb = {}, nv = {}, model has nb = {}, nv = {}",
+            self.nb,
+            self.nv,
+            model.nb(),
+            model.nv()
+        );
     }
 }

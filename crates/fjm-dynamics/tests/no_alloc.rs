@@ -143,3 +143,10 @@ fn hot_calls_do_not_allocate_on_a_7_body_chain() {
 fn hot_calls_do_not_allocate_on_a_12_body_tree() {
     check_model("tree12", &random_model(12, 12, Topology::Tree, true));
 }
+
+#[test]
+fn hot_calls_do_not_allocate_with_mimic_joints() {
+    let m = fjm_dynamics::random::random_mimic_model(12, 21, Topology::Tree, true);
+    assert!(m.nv() < m.nb());
+    check_model("tree12 with mimics", &m);
+}

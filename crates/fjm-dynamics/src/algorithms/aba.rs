@@ -11,8 +11,8 @@ use crate::workspace::Workspace;
 ///
 /// # Panics
 /// If a slice length differs from `nv` or the workspace belongs to another model size.
-pub fn aba<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T], tau: &[T], qdd: &mut [T]) {
-    ws.check(model);
+pub(crate) fn aba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T], tau: &[T], qdd: &mut [T]) {
+    ws.check_tree(model);
     let nb = model.nb;
     check_len("q", q, nb);
     check_len("qd", qd, nb);

@@ -88,8 +88,8 @@ impl<T: RealField + Copy> BiasInertia<T> {
 /// # Panics
 /// If a slice length differs from `nv`, `c` is not nv × nv, or the workspace belongs to
 /// another model size.
-pub fn coriolis_matrix<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T], c: &mut DMatrix<T>) {
-    ws.check(model);
+pub(crate) fn coriolis_matrix_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T], c: &mut DMatrix<T>) {
+    ws.check_tree(model);
     let nb = model.nb;
     check_len("q", q, nb);
     check_len("qd", qd, nb);

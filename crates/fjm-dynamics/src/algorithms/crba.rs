@@ -10,8 +10,8 @@ use crate::workspace::Workspace;
 ///
 /// # Panics
 /// If `q.len() != nv`, `d` is not nv × nv, or the workspace belongs to another model size.
-pub fn crba<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], d: &mut DMatrix<T>) {
-    ws.check(model);
+pub(crate) fn crba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], d: &mut DMatrix<T>) {
+    ws.check_tree(model);
     let nb = model.nb;
     check_len("q", q, nb);
     assert_eq!(d.shape(), (nb, nb), "mass matrix: expected {nb} x {nb}, got {:?}", d.shape());

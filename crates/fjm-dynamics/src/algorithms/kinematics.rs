@@ -11,8 +11,8 @@ use crate::workspace::Workspace;
 ///
 /// # Panics
 /// If `q.len() != nv` or the workspace belongs to another model size.
-pub fn forward_kinematics<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T]) {
-    ws.check(model);
+pub(crate) fn forward_kinematics_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T]) {
+    ws.check_tree(model);
     check_len("q", q, model.nb);
     for i in 0..model.nb {
         ws.xup[i] = model.jcalc(i, q[i]);
@@ -27,8 +27,8 @@ pub fn forward_kinematics<T: RealField + Copy>(model: &Model<T>, ws: &mut Worksp
 ///
 /// # Panics
 /// If a slice length differs from `nv`.
-pub fn kinetic_energy<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T]) -> T {
-    ws.check(model);
+pub(crate) fn kinetic_energy_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T]) -> T {
+    ws.check_tree(model);
     check_len("q", q, model.nb);
     check_len("qd", qd, model.nb);
     let mut e = T::zero();
@@ -50,8 +50,8 @@ pub fn kinetic_energy<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<
 ///
 /// # Panics
 /// If `q.len() != nv`.
-pub fn potential_energy<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T]) -> T {
-    forward_kinematics(model, ws, q);
+pub(crate) fn potential_energy_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T]) -> T {
+    forward_kinematics_tree(model, ws, q);
     let mut e = T::zero();
     for i in 0..model.nb {
         let inertia = &model.inertia[i];

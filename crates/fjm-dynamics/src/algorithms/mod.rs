@@ -21,19 +21,21 @@
 //!
 //! Equations: `τ = D(q) q̈ + C(q, q̇) q̇ + g(q)` (RNEA), `D(q)` (CRBA),
 //! `q̈ = D⁻¹(τ − C q̇ − g)` (ABA), `C(q, q̇)` with `Ḋ = C + Cᵀ` (Echeandia & Wensing 2021).
+//!
+//! Each public function is the tree algorithm of its file when the model has no mimic joints
+//! (nv = nb, one branch more); with mimic joints it expands `q = G q_r + b`, runs the tree
+//! algorithm on nb bodies and projects with `Gᵀ` ([`crate::mimic`]); forward dynamics is then
+//! `q̈_r = D_r⁻¹(τ_r − Gᵀ bias)` by Cholesky.
 
 mod aba;
 mod coriolis;
 mod crba;
 mod kinematics;
+mod reduced;
 mod rnea;
 
-pub use aba::aba;
-pub use coriolis::coriolis_matrix;
 pub(crate) use coriolis::BiasInertia;
-pub use crba::crba;
-pub use kinematics::{forward_kinematics, kinetic_energy, potential_energy};
-pub use rnea::{bias, gravity, rnea};
+pub use reduced::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea};
 
 use nalgebra::{RealField, Vector3};
 

@@ -11,8 +11,8 @@ use crate::workspace::Workspace;
 ///
 /// # Panics
 /// If a slice length differs from `nv` or the workspace belongs to another model size.
-pub fn rnea<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T], qdd: &[T], tau: &mut [T]) {
-    ws.check(model);
+pub(crate) fn rnea_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T], qdd: &[T], tau: &mut [T]) {
+    ws.check_tree(model);
     let nb = model.nb;
     check_len("q", q, nb);
     check_len("qd", qd, nb);
@@ -55,8 +55,8 @@ pub fn rnea<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T
 ///
 /// # Panics
 /// As [`rnea`].
-pub fn gravity<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], g: &mut [T]) {
-    ws.check(model);
+pub(crate) fn gravity_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], g: &mut [T]) {
+    ws.check_tree(model);
     let nb = model.nb;
     check_len("q", q, nb);
     check_len("g", g, nb);
@@ -85,8 +85,8 @@ pub fn gravity<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: 
 ///
 /// # Panics
 /// As [`rnea`].
-pub fn bias<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T], out: &mut [T]) {
-    ws.check(model);
+pub(crate) fn bias_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T], out: &mut [T]) {
+    ws.check_tree(model);
     let nb = model.nb;
     check_len("qd", qd, nb);
     check_len("q", q, nb);
