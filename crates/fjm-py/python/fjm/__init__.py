@@ -1,0 +1,89 @@
+"""fjm: flexible-joint manipulators from Python.
+
+The compiled part (``fjm._fjm``, Rust) does the work; this package adds the result object,
+pandas and MATLAB export. API reference: docs/python.md in the fjm repository.
+
+>>> import fjm
+>>> robot = fjm.Robot.from_urdf("robots/planar2/planar2.urdf")   # doctest: +SKIP
+>>> robot.mass_matrix([0.1, 0.2])                                 # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Mapping, Optional, Union
+
+from ._fjm import (
+    __version__,
+    Controller,
+    ControllerError,
+    DivergedError,
+    DriveFileError,
+    Error,
+    Plant,
+    PrecheckError,
+    Robot,
+    RunData,
+    ScenarioError,
+    UrdfError,
+    _run,
+)
+from ._result import RunResult
+
+__all__ = [
+    "__version__",
+    "Controller",
+    "ControllerError",
+    "DivergedError",
+    "DriveFileError",
+    "Error",
+    "Plant",
+    "PrecheckError",
+    "Robot",
+    "RunResult",
+    "ScenarioError",
+    "UrdfError",
+    "run",
+]
+
+
+def run(
+    scenario: Union[str, os.PathLike, Mapping[str, Any]],
+    overrides: Optional[Mapping[str, Any]] = None,
+    *,
+    out: Optional[Union[str, os.PathLike]] = None,
+    plots: bool = False,
+    force: bool = False,
+    base_dir: Optional[Union[str, os.PathLike]] = None,
+    raise_on_divergence: bool = True,
+) -> RunResult:
+    """Runs one scenario closed loop, as ``fjm run`` does, and returns its result.
+
+    scenario: a path to a scenario file, its TOML text (a string with a newline) or a dict
+        with the same keys (docs/scenario-format.md). Robot paths of text and dicts are
+        relative to ``base_dir`` (default: the current directory); of a file, to the file.
+    overrides: ``{"dotted.path": value}`` applied before the run, as ``fjm sweep --param``
+        (e.g. ``{"controller.kappa": 2.0, "timing.duration": 1.0}``).
+    out: also write trajectory.csv, summary.json (and plots with ``plots=True``) there.
+    force: run even when the pre-run sampled-data check refuses the design.
+    raise_on_divergence: a diverged run raises ``fjm.DivergedError`` whose ``.result`` holds
+        the samples computed up to then (False: return the result, ``result.ok`` is False).
+
+    Raises ``fjm.ScenarioError`` (bad scenario, robot or drive file; the message names the
+    key), ``fjm.PrecheckError`` (design refused), ``fjm.DivergedError``. The run itself
+    releases the GIL.
+    """
+    data = _run(
+        scenario,
+        dict(overrides) if overrides else None,
+        out=None if out is None else os.fspath(out),
+        plots=plots,
+        force=force,
+        base_dir=None if base_dir is None else os.fspath(base_dir),
+    )
+    result = RunResult(data)
+    if not result.ok and raise_on_divergence:
+        err = DivergedError(f"{result.summary['name']}: {result.error}")
+        err.result = result
+        raise err
+    return result

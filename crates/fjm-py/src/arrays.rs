@@ -1,0 +1,140 @@
+//! numpy in and out: one vector `(w,)` or a batch `(N, w)` per argument, row-major data.
+
+use std::borrow::Cow;
+
+use numpy::prelude::*;
+use numpy::{AllowTypeChange, PyArray1, PyArrayDyn, PyArrayLikeDyn};
+use pyo3::prelude::*;
+
+use crate::errors::value;
+
+/// An array argument as numpy gave it (any real dtype, converted to float64).
+pub type ArrayArg<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
+
+/// One argument's rows: a single vector (used for every row of a batch) or `N` rows.
+pub struct Rows<'a> {
+    data: Cow<'a, [f64]>,
+    width: usize,
+    /// `Some(N)` for an `(N, width)` array.
+    pub batch: Option<usize>,
+}
+
+impl Rows<'_> {
+    /// Row `k` (the vector itself when not batched).
+    #[inline]
+    pub fn row(&self, k: usize) -> &[f64] {
+        match self.batch {
+            Some(_) => &self.data[k * self.width..(k + 1) * self.width],
+            None => &self.data,
+        }
+    }
+
+    /// The whole data (one vector, or the rows one after another).
+    pub fn all(&self) -> &[f64] {
+        &self.data
+    }
+}
+
+/// Checks `a` is `(width,)` or `(N, width)`, every entry finite, and returns its rows.
+pub fn rows<'a>(name: &str, a: &'a ArrayArg<'_>, width: usize) -> PyResult<Rows<'a>> {
+    let shape = a.shape();
+    let batch = match *shape {
+        [w] if w == width => None,
+        [n, w] if w == width => Some(n),
+        _ => {
+            return Err(value(format!("{name}: expected shape ({width},) or (N, {width}), got {shape:?}")));
+        }
+    };
+    let data = match a.as_slice() {
+        Ok(s) => Cow::Borrowed(s),
+        Err(_) => Cow::Owned(a.as_array().iter().copied().collect()),
+    };
+    if let Some(k) = data.iter().position(|v| !v.is_finite()) {
+        return Err(value(format!("{name}: entry {k} is not finite ({})", data[k])));
+    }
+    Ok(Rows { data, width, batch })
+}
+
+/// The common batch size of several arguments (1-D arguments broadcast).
+pub fn batch_of(args: &[(&str, &Rows<'_>)]) -> PyResult<Option<usize>> {
+    let mut out: Option<(usize, &str)> = None;
+    for (name, r) in args {
+        if let Some(n) = r.batch {
+            match out {
+                Some((m, first)) if m != n => {
+                    return Err(value(format!("{name}: batch of {n} rows, but {first} has {m}")));
+                }
+                _ => out = Some((n, name)),
+            }
+        }
+    }
+    Ok(out.map(|(n, _)| n))
+}
+
+/// A float64 array of `shape` from row-major `data`.
+pub fn to_array<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    PyArray1::from_vec(py, data).reshape(shape)
+}
+
+/// A 1-D float64 array.
+pub fn vec1<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, data)
+}
+
+/// A matrix (column-major nalgebra) as a C-ordered numpy array.
+pub fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let (r, c) = m.shape();
+    let mut data = Vec::with_capacity(r * c);
+    for i in 0..r {
+        data.extend(m.row(i).iter().copied());
+    }
+    to_array(py, data, &[r, c])
+}
+
+/// Output shape: `[n]` for a single call, `[N, n]` for a batch (with the extra trailing `dims`).
+pub fn out_shape(batch: Option<usize>, dims: &[usize]) -> Vec<usize> {
+    batch.into_iter().chain(dims.iter().copied()).collect()
+}
+
+/// Evaluates `f` on one input set or on a batch, then builds the result array.
+///
+/// `args` are (name, array, width); 1-D arguments broadcast over a batch. `dims` is the shape
+/// of one result and `f` writes one result (row-major) with the scratch state `s`; an `Err`
+/// from `f` (a message) stops the batch and names its row. Batches run without the GIL.
+pub fn eval<'py, S, F>(
+    py: Python<'py>,
+    args: &[(&str, &ArrayArg<'py>, usize)],
+    dims: &[usize],
+    s: &mut S,
+    f: F,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    S: Send,
+    F: Fn(&mut S, &[&[f64]], &mut [f64]) -> Result<(), String> + Send + Sync,
+{
+    let rs = args.iter().map(|(name, a, w)| rows(name, a, *w)).collect::<PyResult<Vec<Rows<'_>>>>()?;
+    let named: Vec<(&str, &Rows<'_>)> = args.iter().map(|(n, _, _)| *n).zip(rs.iter()).collect();
+    let batch = batch_of(&named)?;
+    let size: usize = dims.iter().product();
+    let out = match batch {
+        None => {
+            let ins: Vec<&[f64]> = rs.iter().map(|r| r.row(0)).collect();
+            let mut out = vec![0.0; size];
+            f(s, &ins, &mut out).map_err(crate::errors::Error::new_err)?;
+            out
+        }
+        Some(n) => py
+            .detach(|| {
+                let mut out = vec![0.0; n * size];
+                let mut ins: Vec<&[f64]> = Vec::with_capacity(rs.len());
+                for k in 0..n {
+                    ins.clear();
+                    ins.extend(rs.iter().map(|r| r.row(k)));
+                    f(s, &ins, &mut out[k * size..(k + 1) * size]).map_err(|e| format!("row {k}: {e}"))?;
+                }
+                Ok::<_, String>(out)
+            })
+            .map_err(crate::errors::Error::new_err)?,
+    };
+    to_array(py, out, &out_shape(batch, dims))
+}

@@ -1,0 +1,113 @@
+"""fjm.run against the CLI's summary.json and trajectory.csv, overrides, errors, .mat files."""
+
+import csv
+import json
+import re
+
+import numpy as np
+import pytest
+
+import fjm
+from conftest import PLANAR2, PLANAR2_DRIVES, SCENARIOS
+
+
+def short_scenario(tmp_path, duration=0.5):
+    """scenarios/planar2_tracking.toml, shorter, with absolute robot paths, as a file."""
+    text = (SCENARIOS / "planar2_tracking.toml").read_text()
+    text = text.replace('"../robots/planar2/planar2.urdf"', json.dumps(str(PLANAR2)))
+    text = text.replace('"../robots/planar2/planar2.drives.toml"', json.dumps(str(PLANAR2_DRIVES)))
+    text = re.sub(r"(?m)^duration = .*$", f"duration = {duration}", text)
+    text = re.sub(r"(?m)^transient = .*$", "transient = 0.2", text)
+    path = tmp_path / "short.toml"
+    path.write_text(text)
+    return path
+
+
+def without_run_details(summary):
+    s = dict(summary)
+    for k in ("wall_time_s", "files"):
+        s.pop(k)
+    return s
+
+
+def test_summary_and_arrays_equal_the_clis_results(cli, tmp_path):
+    sc = short_scenario(tmp_path)
+    cli("run", sc, "--out", tmp_path / "cli", "--quiet", "--no-plots")
+    want = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    res = fjm.run(sc)
+    assert without_run_details(res.summary) == without_run_details(want)
+    assert res.ok and res.summary["status"] == "ok"
+    # the arrays are trajectory.csv's columns (the CSV keeps every 10th sample and the last)
+    with open(tmp_path / "cli" / "trajectory.csv") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], np.array(rows[1:], dtype=float)
+    cols = res.columns()
+    assert list(cols) == header
+    idx = sorted(set(range(0, len(res.t), 10)) | {len(res.t) - 1})
+    for j, name in enumerate(header):
+        assert np.array_equal(cols[name][idx], data[:, j]), name
+    n = res.n
+    assert np.array_equal(res.q, res.x[:, :n]) and np.array_equal(res.dtheta_m_des, res.x_des[:, 3 * n :])
+    assert res.s.shape == (len(res.t), 2) and set(res.estimates) == {"alpha_hat", "beta_hat"}
+    # save() writes what the CLI wrote
+    res.save(tmp_path / "py")
+    assert (tmp_path / "py" / "trajectory.csv").read_bytes() == (tmp_path / "cli" / "trajectory.csv").read_bytes()
+    again = json.loads((tmp_path / "py" / "summary.json").read_text())
+    assert without_run_details(again) == without_run_details(want)
+
+
+def test_text_dict_and_overrides_give_the_same_run(tmp_path):
+    sc = short_scenario(tmp_path, duration=1.0)
+    text = sc.read_text()
+    a = fjm.run(sc, overrides={"timing.duration": 0.2, "controller.k": 3.0})
+    b = fjm.run(text.replace("duration = 1.0", "duration = 0.2").replace('kind = "rafsmc"', 'kind = "rafsmc"\nk = 3.0'))
+    import tomllib
+
+    c = fjm.run(tomllib.loads(text), {"timing.duration": 0.2, "controller.k": 3.0})
+    assert a.summary["scenario"]["controller"]["k"] == 3.0
+    assert len(a.t) == 2001
+    for r in (b, c):
+        assert np.array_equal(a.x, r.x) and np.array_equal(a.u, r.u)
+
+
+def test_scenario_errors_name_the_key(tmp_path):
+    sc = short_scenario(tmp_path)
+    with pytest.raises(fjm.ScenarioError, match=r"unknown key `timing\.durat`") as e:
+        fjm.run(sc.read_text().replace("duration =", "durat ="))
+    assert "\n" not in str(e.value) and isinstance(e.value, fjm.Error)
+    with pytest.raises(fjm.ScenarioError, match="timing.duration"):
+        fjm.run(sc, {"timing.duration": -1.0})
+    with pytest.raises(fjm.ScenarioError, match="robot.urdf"):
+        fjm.run(sc, {"robot.urdf": str(tmp_path / "none.urdf")})
+    with pytest.raises(fjm.ScenarioError, match="nope.toml"):
+        fjm.run(tmp_path / "nope.toml")
+
+
+def test_a_diverging_run_raises_with_the_partial_result(tmp_path):
+    sc = short_scenario(tmp_path)
+    boom = {"disturbances.link_uncertainty": [{"kind": "state_norm", "c": -1e9}, {"kind": "zero"}]}
+    with pytest.raises(fjm.DivergedError, match="diverged|not finite") as e:
+        fjm.run(sc, boom)
+    r = e.value.result
+    assert not r.ok and r.summary["status"] == "diverged" and r.summary["error"]["kind"] == "state"
+    assert 0 < len(r.t) < 5001 and r.x.shape == (len(r.t), 8)
+    quiet = fjm.run(sc, boom, raise_on_divergence=False)
+    assert not quiet.ok and np.array_equal(quiet.x, r.x)
+
+
+def test_the_mat_file_round_trips_through_scipy(tmp_path):
+    sio = pytest.importorskip("scipy.io")
+    res = fjm.run(short_scenario(tmp_path, duration=0.1))
+    path = res.save_mat(tmp_path / "results.mat")
+    m = sio.loadmat(path, squeeze_me=True, simplify_cells=True)
+    assert np.array_equal(m["t"], res.t)
+    assert np.array_equal(m["q"], res.q) and np.array_equal(m["u"], res.u) and np.array_equal(m["s"], res.s)
+    assert np.array_equal(m["q_shoulder"], res.q[:, 0]) and np.array_equal(m["alpha_hat"], res.estimates["alpha_hat"])
+    assert list(m["joint_names"]) == res.joint_names
+    s = m["summary"]
+    assert s["name"] == "planar2_tracking" and s["controller"] == "rafsmc"
+    link = s["metrics"]["link_error"]
+    assert link["rms"] == res.summary["metrics"]["link_error"]["rms"]
+    for name in m:
+        if not name.startswith("__"):
+            assert re.fullmatch(r"[A-Za-z][A-Za-z0-9_]{0,62}", name), name
