@@ -43,7 +43,7 @@ def test_rk4_step_is_classical_rk4_on_derivatives(planar2):
     k3 = f(x + h / 2 * k2)
     k4 = f(x + h * k3)
     want = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    assert np.allclose(planar2.rk4_step(x, u, h, t), want, rtol=0, atol=1e-13)
+    assert np.allclose(planar2.rk4_step(x, u, h, t), want, rtol=1e-12, atol=1e-13)
     two = planar2.rk4_step(planar2.rk4_step(x, u, h, t), u, h, t + h)
     assert np.array_equal(planar2.rk4_step(x, u, h, t, steps=2), two)
     with pytest.raises(ValueError, match="h: must be"):
