@@ -219,7 +219,7 @@ fn sweep_shards_and_merge_give_the_rows_of_one_sweep() {
     assert_eq!(json(&dir.join("whole/sweep_summary.json")), json(&dir.join("merged/sweep_summary.json")));
     // Merging the same shard twice is an error.
     let o = fjm_in(&dir, &["merge", "shards/sweep.shard-0-of-2.csv", "shards/sweep.shard-0-of-2.csv", "--out", "dup.csv"]);
-    assert_bad_input(&o, &["appears in both"]);
+    assert_bad_input(&o, &["shard 0 of 2 is given twice"]);
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -60,9 +60,9 @@ fn num(v: Option<f64>) -> String {
     }
 }
 
-const COLUMNS: [&str; 11] = [
-    "controller",
-    "status",
+/// The metric columns of the table, `compare.csv` and `compare.json` (names of
+/// `fjm_sim::Metrics::columns`).
+const METRICS: [&str; 8] = [
     "link_rms_after_transient",
     "link_max",
     "deflection_rms_after_transient",
@@ -71,21 +71,10 @@ const COLUMNS: [&str; 11] = [
     "chattering_index",
     "reaching_time",
     "settling_time",
-    "gains",
 ];
 
 fn row(r: &RunReport) -> Vec<Option<f64>> {
-    let m = &r.summary.metrics;
-    vec![
-        m.link_error.rms_after_transient,
-        Some(m.link_error.max),
-        m.deflection_error.rms_after_transient,
-        Some(m.input_rms),
-        Some(m.input_peak),
-        Some(m.chattering_index),
-        m.sliding.and_then(|s| s.reaching_time),
-        m.settling_time,
-    ]
+    METRICS.iter().map(|name| r.summary.metrics.value(name)).collect()
 }
 
 /// The gains of controller `name` for scenario `sc` and where they come from (`scenario`,
@@ -145,7 +134,7 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         reports.push((name, report, gains));
     }
     // Table, CSV, JSON.
-    let mut csv = COLUMNS.join(",");
+    let mut csv = ["controller", "status"].into_iter().chain(METRICS).chain(["gains"]).collect::<Vec<_>>().join(",");
     csv.push('\n');
     let mut table = String::new();
     let _ = writeln!(

@@ -103,28 +103,36 @@ pub fn table(s: &Summary, dir: &Path) -> String {
     );
     let tr = format!("t ≥ {} s", m.transient);
     let _ = writeln!(o, "  {:<38} {:>12} {:>12}", "", "whole run", tr);
-    for (label, e) in [
-        ("link error ‖q − q_d‖ [rad]", &m.link_error),
-        ("motor error ‖r(θm − θm_d)‖ [rad]", &m.motor_error_link_side),
-        ("deflection error [rad]", &m.deflection_error),
+    // Values by their column names (fjm_sim::Metrics::columns, shared with sweeps and compare).
+    let v = |name: &str| m.value(name);
+    for (label, [rms, rms_after, max, max_after]) in [
+        ("link error ‖q − q_d‖ [rad]", ["link_rms", "link_rms_after_transient", "link_max", "link_max_after_transient"]),
+        (
+            "motor error ‖r(θm − θm_d)‖ [rad]",
+            ["motor_rms_link_side", "motor_rms_link_side_after_transient", "motor_max_link_side", "motor_max_link_side_after_transient"],
+        ),
+        (
+            "deflection error [rad]",
+            ["deflection_rms", "deflection_rms_after_transient", "deflection_max", "deflection_max_after_transient"],
+        ),
     ] {
-        let _ = writeln!(o, "  {:<34} RMS {:>12} {:>12}", label, num(e.rms), opt(e.rms_after_transient));
-        let _ = writeln!(o, "  {:<34} max {:>12} {:>12}", "", num(e.max), opt(e.max_after_transient));
+        let _ = writeln!(o, "  {:<34} RMS {:>12} {:>12}", label, opt(v(rms)), opt(v(rms_after)));
+        let _ = writeln!(o, "  {:<34} max {:>12} {:>12}", "", opt(v(max)), opt(v(max_after)));
     }
-    let _ = writeln!(o, "  {:<38} {:>12}   peak {}", "input RMS", num(m.input_rms), num(m.input_peak));
-    let _ = writeln!(o, "  {:<38} {:>12}", "chattering index Σ|ΔU|/T [1/s]", num(m.chattering_index));
-    let _ = writeln!(o, "  {:<38} {:>12}", "saturation fraction", num(m.saturation_fraction));
-    if let Some(r) = &m.sliding {
+    let _ = writeln!(o, "  {:<38} {:>12}   peak {}", "input RMS", opt(v("input_rms")), opt(v("input_peak")));
+    let _ = writeln!(o, "  {:<38} {:>12}", "chattering index Σ|ΔU|/T [1/s]", opt(v("chattering_index")));
+    let _ = writeln!(o, "  {:<38} {:>12}", "saturation fraction", opt(v("saturation_fraction")));
+    if m.sliding.is_some() {
         let _ = writeln!(
             o,
             "  {:<38} {:>12}   (‖s‖ ≤ {}, max ‖s‖ {})",
             "reaching time of s [s]",
-            opt(r.reaching_time),
-            num(r.tolerance),
-            num(r.max_norm)
+            opt(v("reaching_time")),
+            opt(v("reaching_tolerance")),
+            opt(v("sliding_max_norm"))
         );
     }
-    let _ = writeln!(o, "  {:<38} {:>12}   (‖q − q_d‖ ≤ {})", "settling time [s]", opt(m.settling_time), m.settling_band);
+    let _ = writeln!(o, "  {:<38} {:>12}   (‖q − q_d‖ ≤ {})", "settling time [s]", opt(v("settling_time")), m.settling_band);
     if let Some(p) = &s.predictions {
         let _ = writeln!(
             o,

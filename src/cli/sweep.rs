@@ -5,19 +5,21 @@
 //! Writes `DIR/sweep.csv` (one row per run: index, parameters, status, error, key metrics)
 //! and `DIR/sweep_summary.json`; with `--shard i/N` only the runs with `index mod N = i`, into
 //! `sweep.shard-i-of-N.csv` and `sweep_summary.shard-i-of-N.json`, for `fjm merge`.
-//! Exit 0 when every row was produced (diverged runs are data), 2 for bad input (nothing
-//! runs), 1 if some run could not be built.
+//! Beside each CSV a manifest (`sweep.manifest.json`, `sweep.shard-i-of-N.manifest.json`)
+//! says which sweep it belongs to. Exit 0 when every row was produced (diverged runs are
+//! data), 2 for bad input (nothing runs: bad or repeated `--param`, a point the pre-run check
+//! refuses, an `--out` that cannot be written), 1 if some run could not be built or failed
+//! (its row says why; the other runs complete).
 
 use std::path::PathBuf;
 
 use clap::Args;
-use fjm_sim::output::{atomic_write, write_json};
-use fjm_sim::sweep::{header, run_points, summarize, to_csv};
-use fjm_sim::{Shard, SweepMode, SweepParam, SweepPlan};
+use fjm_sim::output::{atomic_write, check_out_dir, write_json};
+use fjm_sim::sweep::{header, run_points, summarize, to_csv, Manifest};
+use fjm_sim::{Shard, SweepError, SweepMode, SweepParam, SweepPlan};
 
 use super::run::load;
 use super::CliError;
-
 /// Arguments of `fjm sweep`.
 #[derive(Args, Debug, Clone)]
 pub struct SweepArgs {
@@ -48,40 +50,64 @@ pub struct SweepArgs {
     pub force: bool,
 }
 
+/// A sweep error as bad input, with the flag it is about.
+pub fn sweep_error(e: SweepError) -> CliError {
+    CliError::input(match e {
+        SweepError::BadParam { arg, message } => format!("--param `{arg}`: {message}"),
+        SweepError::DuplicateParam { path } => format!("--param {path}: given twice (give each path once, with all its values)"),
+        SweepError::NoParams => "a sweep needs at least one --param".to_string(),
+        SweepError::RangeInGrid { path } => format!("--param {path}: a range lo..hi needs --samples N (Monte Carlo)"),
+        e @ SweepError::Samples { .. } => format!("--samples: {e}"),
+        e @ SweepError::BadShard { .. } => format!("--shard {e}"),
+        e @ SweepError::Refused { .. } => format!("{e}; --force runs the sweep anyway"),
+        other => other.to_string(),
+    })
+}
+
 /// Runs `fjm sweep`.
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let base = load(Some(&args.scenario))?;
-    let params: Vec<SweepParam> = args.params.iter().map(|p| SweepParam::parse(p)).collect::<Result<_, _>>().map_err(CliError::input)?;
+    let params: Vec<SweepParam> = args.params.iter().map(|p| SweepParam::parse(p)).collect::<Result<_, _>>().map_err(sweep_error)?;
     let mode = match args.samples {
         Some(samples) => SweepMode::MonteCarlo { samples, seed: args.seed },
         None => SweepMode::Grid,
     };
-    let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(CliError::input)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(sweep_error)?.unwrap_or(Shard::WHOLE);
     let plan = SweepPlan { params, mode };
-    let mut points = plan.points().map_err(CliError::input)?;
-    if let Some(s) = shard {
-        points.retain(|p| s.contains(p.index));
-    }
+    let mut points = plan.points().map_err(sweep_error)?;
+    points.retain(|p| shard.contains(p.index));
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-sweep", base.scenario.name)));
+    check_out_dir(&dir).map_err(|e| CliError::input(format!("--out {e}")))?;
     // Fail early on the robot files (once, not per run).
     base.nominal_model().map_err(|e| CliError::input(e.to_string()))?;
-    let rows = run_points(&base, &plan.params, &points, args.quiet, args.force).map_err(|e| CliError::input(e.to_string()))?;
+    let rows = run_points(&base, &plan.params, &points, args.quiet, args.force).map_err(sweep_error)?;
     let head = header(&plan.params);
-    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-sweep", base.scenario.name)));
-    std::fs::create_dir_all(&dir).map_err(|e| CliError::failed(format!("{}: {e}", dir.display())))?;
-    let suffix = shard.map(|s| s.suffix()).unwrap_or_default();
-    let csv_path = dir.join(format!("sweep{suffix}.csv"));
+    let suffix = shard.suffix();
+    let csv_name = format!("sweep{suffix}.csv");
+    let csv_path = dir.join(&csv_name);
+    let manifest_path = Manifest::path_for(&csv_path);
+    let manifest = Manifest::new(&base.scenario, &plan, shard, rows.len(), &csv_name).map_err(sweep_error)?;
     let io = |e: std::io::Error| CliError::failed(format!("cannot write results: {e}"));
+    // The manifest goes last: a CSV without its manifest (a write that did not finish) is
+    // refused by `fjm merge`, never taken for another sweep's.
+    match std::fs::remove_file(&manifest_path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(e)),
+        _ => {}
+    }
     atomic_write(&csv_path, to_csv(&head, &rows).as_bytes()).map_err(io)?;
     let summary = summarize(&head, &rows);
     write_json(&dir.join(format!("sweep_summary{suffix}.json")), &summary).map_err(io)?;
-    if !args.quiet || summary.invalid > 0 {
+    write_json(&manifest_path, &manifest).map_err(io)?;
+    let bad = summary.invalid + summary.failed;
+    if !args.quiet || bad > 0 {
         println!(
-            "{}: {} runs ({} ok, {} diverged, {} invalid) → {}",
+            "{}: {} runs ({} ok, {} diverged, {} invalid, {} failed) → {}",
             base.scenario.name,
             summary.runs,
             summary.ok,
             summary.diverged,
             summary.invalid,
+            summary.failed,
             csv_path.display()
         );
         if let Some(b) = &summary.best {
@@ -89,10 +115,9 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             println!("  best {} = {:.4e} at run {} ({})", b.by, b.value, b.index, p.join(", "));
         }
     }
-    if summary.invalid > 0 {
+    if bad > 0 {
         return Err(CliError::failed(format!(
-            "{} runs could not be built (see the `error` column of {})",
-            summary.invalid,
+            "{bad} runs could not be built or failed (see the `error` column of {})",
             csv_path.display()
         )));
     }

@@ -6,7 +6,7 @@
 //! |---|---|
 //! | [`scenario`] | scenario files (TOML, strict): robot, plant perturbation, disturbances, reference, initial state, controller, timing, output |
 //! | [`run`] | the sampled-data loop: controller at its rate with zero-order hold, RK4 plant at a finer fixed step |
-//! | [`metrics`] | RMS/max errors, input, chattering, reaching and settling times, adaptive estimates (design note §5) |
+//! | [`metrics`] | RMS/max errors, input, chattering, reaching and settling times, adaptive estimates  |
 //! | [`output`] | `trajectory.csv`, `summary.json`, atomic writes |
 //! | [`plot`] | PNG and SVG plots with min/max envelopes |
 //! | [`report`] | one scenario end to end |
@@ -39,12 +39,14 @@ mod spans;
 pub mod sweep;
 
 pub use controllers::{ControllerTables, CONTROLLER_NAMES};
-pub use metrics::{compute as compute_metrics, ErrorStats, Estimate, Metrics, MetricsOptions, Reaching};
+pub use metrics::{compute as compute_metrics, Column, ErrorStats, Estimate, Metrics, MetricsOptions, Reaching};
 pub use precheck::{check_simulation, precheck, reference_configurations, Precheck};
-pub use report::{evaluate, evaluate_with_collision, execute, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary};
+pub use report::{
+    evaluate, evaluate_metrics, evaluate_with_collision, execute, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary,
+};
 pub use run::{Clock, Divergence, Record, RunResult, Simulation};
 pub use scenario::{
     InitialSpec, LoadedScenario, MetricsSpec, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Scenario,
     ScenarioError, Timing,
 };
-pub use sweep::{Shard, SweepMode, SweepParam, SweepPlan};
+pub use sweep::{Shard, SweepError, SweepMode, SweepParam, SweepPlan};

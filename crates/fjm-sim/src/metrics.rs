@@ -1,4 +1,5 @@
-//! The metrics every run reports (design note §5), from a [`Record`].
+//! The metrics every run reports, computed sample by sample ([`MetricsAccumulator`], memory
+//! independent of the run's length) or from a whole [`Record`] ([`compute`]).
 //!
 //! Per sample k, with `e = x − x_des = [e_q, e_θ, ė_q, ė_θ]`:
 //!
@@ -129,55 +130,567 @@ pub struct Metrics {
     pub estimates: BTreeMap<String, Estimate>,
 }
 
-/// Trapezoidal time average of `v²`, square-rooted, over samples `range`.
-fn rms(t: &[f64], v: &[f64]) -> f64 {
-    match v.len() {
-        0 => f64::NAN,
-        1 => v[0].abs(),
-        _ => {
-            let span = t[t.len() - 1] - t[0];
-            if span <= 0.0 {
-                return (v.iter().map(|a| a * a).sum::<f64>() / v.len() as f64).sqrt();
+/// One metric as a named column of a table or CSV (sweeps, `fjm compare`, `fjm run`'s table).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Column {
+    /// Column name in CSV files (`link_rms_after_transient`).
+    pub name: &'static str,
+    /// What it is, for people (`link error ‖q − q_d‖ RMS, t ≥ transient [rad]`).
+    pub label: &'static str,
+    /// Its value (`None`: not defined for this run, e.g. no sample after the transient).
+    pub value: Option<f64>,
+}
+
+type Getter = fn(&Metrics) -> Option<f64>;
+
+/// The one metric → column mapping: name, label, value.
+const COLUMNS: [(&str, &str, Getter); 27] = [
+    ("link_rms", "link error ‖q − q_d‖ RMS [rad]", |m| Some(m.link_error.rms)),
+    ("link_max", "link error ‖q − q_d‖ max [rad]", |m| Some(m.link_error.max)),
+    ("link_rms_after_transient", "link error ‖q − q_d‖ RMS, t ≥ transient [rad]", |m| m.link_error.rms_after_transient),
+    ("link_max_after_transient", "link error ‖q − q_d‖ max, t ≥ transient [rad]", |m| m.link_error.max_after_transient),
+    ("motor_rms", "motor error ‖θm − θm_d‖ RMS [motor rad]", |m| Some(m.motor_error.rms)),
+    ("motor_rms_after_transient", "motor error ‖θm − θm_d‖ RMS, t ≥ transient [motor rad]", |m| {
+        m.motor_error.rms_after_transient
+    }),
+    ("motor_rms_link_side", "motor error ‖r(θm − θm_d)‖ RMS [rad]", |m| Some(m.motor_error_link_side.rms)),
+    ("motor_max_link_side", "motor error ‖r(θm − θm_d)‖ max [rad]", |m| Some(m.motor_error_link_side.max)),
+    ("motor_rms_link_side_after_transient", "motor error ‖r(θm − θm_d)‖ RMS, t ≥ transient [rad]", |m| {
+        m.motor_error_link_side.rms_after_transient
+    }),
+    ("motor_max_link_side_after_transient", "motor error ‖r(θm − θm_d)‖ max, t ≥ transient [rad]", |m| {
+        m.motor_error_link_side.max_after_transient
+    }),
+    ("deflection_rms", "deflection error RMS [rad]", |m| Some(m.deflection_error.rms)),
+    ("deflection_max", "deflection error max [rad]", |m| Some(m.deflection_error.max)),
+    ("deflection_rms_after_transient", "deflection error RMS, t ≥ transient [rad]", |m| m.deflection_error.rms_after_transient),
+    ("deflection_max_after_transient", "deflection error max, t ≥ transient [rad]", |m| m.deflection_error.max_after_transient),
+    ("input_rms", "input RMS", |m| Some(m.input_rms)),
+    ("input_peak", "input peak", |m| Some(m.input_peak)),
+    ("chattering_index", "chattering index Σ|ΔU|/T [1/s]", |m| Some(m.chattering_index)),
+    ("saturation_fraction", "saturation fraction", |m| Some(m.saturation_fraction)),
+    ("reaching_time", "reaching time of s [s]", |m| m.sliding.and_then(|s| s.reaching_time)),
+    ("reaching_tolerance", "tolerance on ‖s‖ of the reaching time", |m| m.sliding.map(|s| s.tolerance)),
+    ("sliding_max_norm", "max ‖s‖", |m| m.sliding.map(|s| s.max_norm)),
+    ("settling_time", "settling time [s]", |m| m.settling_time),
+    ("alpha_hat_final", "α̂ final", |m| m.estimates.get("alpha_hat").map(|e| e.final_value)),
+    ("alpha_hat_peak", "α̂ peak", |m| m.estimates.get("alpha_hat").map(|e| e.peak)),
+    ("beta_hat_final", "β̂ final", |m| m.estimates.get("beta_hat").map(|e| e.final_value)),
+    ("beta_hat_peak", "β̂ peak", |m| m.estimates.get("beta_hat").map(|e| e.peak)),
+    ("samples", "control samples", |m| Some(m.samples as f64)),
+];
+
+impl Metrics {
+    /// Every metric as a [`Column`], in the order of sweep CSVs.
+    pub fn columns(&self) -> impl Iterator<Item = Column> + '_ {
+        COLUMNS.iter().map(move |(name, label, get)| Column { name, label, value: get(self) })
+    }
+
+    /// The names of [`Metrics::columns`], in order.
+    pub fn column_names() -> impl Iterator<Item = &'static str> {
+        COLUMNS.iter().map(|c| c.0)
+    }
+
+    /// One column by name (`None` for an unknown name).
+    pub fn column(&self, name: &str) -> Option<Column> {
+        self.columns().find(|c| c.name == name)
+    }
+
+    /// The value of a column (`None` for an unknown name or an undefined value).
+    pub fn value(&self, name: &str) -> Option<f64> {
+        self.column(name).and_then(|c| c.value)
+    }
+}
+
+/// Running trapezoidal RMS of a signal: `√((1/T) ∫ v² dt)` over the samples pushed so far
+/// (a single sample gives `|v₀|`; samples all at one time, the root mean square).
+#[derive(Clone, Copy, Debug)]
+struct Rms {
+    count: usize,
+    t0: f64,
+    t_prev: f64,
+    v_prev: f64,
+    first_abs: f64,
+    trapezoid: f64,
+    sum_sq: f64,
+}
+
+impl Rms {
+    const EMPTY: Rms = Rms { count: 0, t0: 0.0, t_prev: 0.0, v_prev: 0.0, first_abs: 0.0, trapezoid: 0.0, sum_sq: 0.0 };
+
+    fn push(&mut self, t: f64, v: f64) {
+        if self.count == 0 {
+            self.t0 = t;
+            self.first_abs = v.abs();
+        } else {
+            self.trapezoid += 0.5 * (self.v_prev * self.v_prev + v * v) * (t - self.t_prev);
+        }
+        self.sum_sq += v * v;
+        self.t_prev = t;
+        self.v_prev = v;
+        self.count += 1;
+    }
+
+    fn value(&self) -> f64 {
+        match self.count {
+            0 => f64::NAN,
+            1 => self.first_abs,
+            n => {
+                let span = self.t_prev - self.t0;
+                if span <= 0.0 {
+                    (self.sum_sq / n as f64).sqrt()
+                } else {
+                    (self.trapezoid / span).sqrt()
+                }
             }
-            let mut acc = 0.0;
-            for k in 1..v.len() {
-                acc += 0.5 * (v[k - 1] * v[k - 1] + v[k] * v[k]) * (t[k] - t[k - 1]);
-            }
-            (acc / span).sqrt()
         }
     }
 }
 
-fn max(v: &[f64]) -> f64 {
-    v.iter().fold(f64::NEG_INFINITY, |m, &a| if a.is_nan() || m.is_nan() { f64::NAN } else { m.max(a) })
+/// The maximum so far; NaN once a NaN was seen, −∞ before any sample.
+fn max_with(m: f64, a: f64) -> f64 {
+    if a.is_nan() || m.is_nan() {
+        f64::NAN
+    } else {
+        m.max(a)
+    }
 }
 
-/// First index of the window `t ≥ transient`.
-fn window_start(t: &[f64], transient: f64) -> usize {
-    t.iter().position(|&ti| ti >= transient - 1e-12).unwrap_or(t.len())
+/// RMS and maximum of one signal, whole run and after the transient.
+#[derive(Clone, Copy, Debug)]
+struct StatsAcc {
+    whole: Rms,
+    after: Rms,
+    max: f64,
+    max_after: f64,
+}
+
+impl StatsAcc {
+    const EMPTY: StatsAcc = StatsAcc { whole: Rms::EMPTY, after: Rms::EMPTY, max: f64::NEG_INFINITY, max_after: f64::NEG_INFINITY };
+
+    fn push(&mut self, t: f64, v: f64, after: bool) {
+        self.whole.push(t, v);
+        self.max = max_with(self.max, v);
+        if after {
+            self.after.push(t, v);
+            self.max_after = max_with(self.max_after, v);
+        }
+    }
+
+    fn stats(&self) -> ErrorStats {
+        let after = self.after.count > 0;
+        ErrorStats {
+            rms: self.whole.value(),
+            max: self.max,
+            rms_after_transient: after.then(|| self.after.value()),
+            max_after_transient: after.then_some(self.max_after),
+        }
+    }
+}
+
+/// "The first sample time after which `v ≤ tol` holds to the end", for a tolerance known in
+/// advance: the time of the sample after the last one above it (NaN counts as above).
+#[derive(Clone, Copy, Debug)]
+struct StayBelow {
+    tol: f64,
+    first_t: Option<f64>,
+    /// The last sample was above the band.
+    above: bool,
+    /// Time of the sample after the last one above the band.
+    since: Option<f64>,
+}
+
+impl StayBelow {
+    fn new(tol: f64) -> Self {
+        Self { tol, first_t: None, above: false, since: None }
+    }
+
+    fn push(&mut self, t: f64, v: f64) {
+        if self.first_t.is_none() {
+            self.first_t = Some(t);
+        }
+        if self.above {
+            self.since = Some(t);
+        }
+        self.above = v.is_nan() || v > self.tol;
+    }
+
+    fn time(&self) -> Option<f64> {
+        if self.above {
+            None
+        } else {
+            self.since.or(self.first_t)
+        }
+    }
+}
+
+/// The most samples [`MetricsAccumulator`] keeps as candidates for the reaching time with a
+/// relative tolerance (see there).
+pub const REACHING_CANDIDATES: usize = 1 << 16;
+
+/// A candidate for the last sample above `rel · max ‖s‖` (not known before the end): a
+/// sample larger than every later one, with the time and error of the sample after it.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    value: f64,
+    next_t: f64,
+    next_error: f64,
+}
+
+/// The reaching time of ‖s‖ and the error norm at it, online.
+///
+/// With an absolute tolerance it is a [`StayBelow`]. With a tolerance relative to the final
+/// `max ‖s‖₂`, the answer is the last sample above it: it is one of the samples larger than
+/// every later one (a decreasing stack), and of those only the ones above `rel · (max so
+/// far)` can still be it. That stack stays short for a signal that decays and then stays
+/// small (a few thousand samples of the transient); past [`REACHING_CANDIDATES`] every other
+/// candidate is dropped, and the time found may be up to one dropped candidate early.
+#[derive(Clone, Debug)]
+struct ReachingAcc {
+    absolute: Option<f64>,
+    relative: f64,
+    max: f64,
+    final_norm: f64,
+    /// (time, error) of the first sample.
+    first: Option<(f64, f64)>,
+    after: Rms,
+    /// The last sample's value while it is a candidate (its successor is not known yet).
+    pending: Option<f64>,
+    /// Relative tolerance: candidates, values strictly decreasing.
+    stack: Vec<Candidate>,
+    /// The last sample was NaN.
+    nan_last: bool,
+    /// (time, error) of the sample after the last NaN one.
+    nan_since: Option<(f64, f64)>,
+    /// A NaN was seen (then only NaN samples are above a NaN tolerance).
+    any_nan: bool,
+    /// Absolute tolerance: the last sample is above it.
+    abs_last: bool,
+    /// Absolute tolerance: (time, error) of the sample after the last one above it.
+    abs_since: Option<(f64, f64)>,
+}
+
+impl ReachingAcc {
+    fn new(absolute: Option<f64>, relative: f64) -> Self {
+        Self {
+            absolute,
+            relative,
+            max: f64::NEG_INFINITY,
+            final_norm: f64::NAN,
+            first: None,
+            after: Rms::EMPTY,
+            pending: None,
+            stack: Vec::with_capacity(if absolute.is_some() { 0 } else { 1024 }),
+            nan_last: false,
+            nan_since: None,
+            any_nan: false,
+            abs_last: false,
+            abs_since: None,
+        }
+    }
+
+    /// Sample of time `t`, ‖s‖ = `s`, and the error norm the prediction needs.
+    fn push(&mut self, t: f64, s: f64, error: f64, after: bool) {
+        if self.first.is_none() {
+            self.first = Some((t, error));
+        }
+        self.final_norm = s;
+        self.max = max_with(self.max, s);
+        if after {
+            self.after.push(t, s);
+        }
+        if self.nan_last {
+            self.nan_since = Some((t, error));
+        }
+        self.nan_last = s.is_nan();
+        self.any_nan |= s.is_nan();
+        if let Some(tol) = self.absolute {
+            if self.abs_last {
+                self.abs_since = Some((t, error));
+            }
+            self.abs_last = s.is_nan() || s > tol;
+            return;
+        }
+        if let Some(value) = self.pending.take() {
+            self.stack.push(Candidate { value, next_t: t, next_error: error });
+        }
+        let floor = self.relative * self.max;
+        if self.any_nan || !floor.is_finite() {
+            // The tolerance is NaN or infinite: no finite sample can be above it.
+            self.stack.clear();
+            return;
+        }
+        while self.stack.last().is_some_and(|c| c.value <= s) {
+            self.stack.pop();
+        }
+        // Candidates at or below rel · (max so far) can never be above the final tolerance.
+        let keep = self.stack.partition_point(|c| c.value > floor);
+        self.stack.truncate(keep);
+        if s > floor {
+            self.pending = Some(s);
+        }
+        if self.stack.len() >= REACHING_CANDIDATES {
+            let mut i = 0;
+            self.stack.retain(|_| {
+                i += 1;
+                i % 2 == 0
+            });
+        }
+    }
+
+    /// The reaching and the error at the reaching time.
+    fn reaching(&self) -> Option<(Reaching, Option<f64>)> {
+        let first = self.first?;
+        let tolerance = self.absolute.unwrap_or(self.relative * self.max);
+        // (time, error) of the sample after the last one above the tolerance (the first
+        // sample if none is); None if the last sample is above it.
+        let at: Option<(f64, f64)> = if self.absolute.is_some() {
+            (!self.abs_last).then(|| self.abs_since.unwrap_or(first))
+        } else if self.any_nan || tolerance.is_nan() {
+            (!self.nan_last).then(|| self.nan_since.unwrap_or(first))
+        } else if self.pending.is_some() {
+            None
+        } else {
+            Some(self.stack.iter().rev().find(|c| c.value > tolerance).map_or(first, |c| (c.next_t, c.next_error)))
+        };
+        Some((
+            Reaching {
+                max_norm: self.max,
+                final_norm: self.final_norm,
+                rms_after_transient: (self.after.count > 0).then(|| self.after.value()),
+                tolerance,
+                reaching_time: at.map(|a| a.0),
+            },
+            at.map(|a| a.1),
+        ))
+    }
+}
+
+/// The metrics of a run computed sample by sample, in memory independent of the run's length
+/// (the one list that can grow, the candidates for a reaching time with a relative tolerance,
+/// is capped at [`REACHING_CANDIDATES`]). [`compute`] on a whole [`Record`] is this, fed every
+/// sample.
+#[derive(Clone, Debug)]
+pub struct MetricsAccumulator {
+    opts: MetricsOptions,
+    n: usize,
+    reduction: Vec<f64>,
+    input_limits: Vec<f64>,
+    sliding: Vec<usize>,
+    estimates: Vec<(usize, String)>,
+    /// Scale of each state component in the error norm at the reaching time (4n).
+    error_scale: Vec<f64>,
+    samples: usize,
+    t_first: f64,
+    t_last: f64,
+    link: StatsAcc,
+    motor: StatsAcc,
+    motor_link: StatsAcc,
+    deflection: StatsAcc,
+    joint_after: Vec<Rms>,
+    joint_whole: Vec<Rms>,
+    unorm: Rms,
+    u_rms: Vec<Rms>,
+    u_peak: Vec<f64>,
+    u_prev: Vec<f64>,
+    u_tv: Vec<f64>,
+    saturated: usize,
+    reaching: Option<ReachingAcc>,
+    settling: StayBelow,
+    estimate_values: Vec<(f64, f64)>,
+    s0: Option<f64>,
+}
+
+impl MetricsAccumulator {
+    /// An accumulator for runs with the names and plant constants of `layout` (a [`Record`],
+    /// possibly without samples). `error_scale` (4n, default all 1) weighs the state error
+    /// whose norm at the reaching time [`MetricsAccumulator::error_at_reaching`] returns.
+    ///
+    /// # Panics
+    /// If `error_scale` is given and not 4n long.
+    pub fn new(layout: &Record, opts: &MetricsOptions, error_scale: Option<Vec<f64>>) -> Self {
+        let n = layout.n();
+        let error_scale = error_scale.unwrap_or_else(|| vec![1.0; 4 * n]);
+        assert_eq!(error_scale.len(), 4 * n, "error_scale: expected 4n = {}", 4 * n);
+        let sliding = layout.sliding_indices();
+        let estimates: Vec<(usize, String)> = layout
+            .internal_names
+            .iter()
+            .enumerate()
+            .filter(|(_, name)| name.starts_with("alpha_hat") || name.starts_with("beta_hat"))
+            .map(|(j, name)| (j, name.clone()))
+            .collect();
+        Self {
+            opts: *opts,
+            n,
+            reduction: layout.reduction.clone(),
+            input_limits: layout.input_limits.clone(),
+            reaching: (!sliding.is_empty()).then(|| ReachingAcc::new(opts.reaching_tolerance, opts.reaching_relative_tolerance)),
+            sliding,
+            estimate_values: vec![(f64::NAN, f64::NEG_INFINITY); estimates.len()],
+            estimates,
+            error_scale,
+            samples: 0,
+            t_first: 0.0,
+            t_last: 0.0,
+            link: StatsAcc::EMPTY,
+            motor: StatsAcc::EMPTY,
+            motor_link: StatsAcc::EMPTY,
+            deflection: StatsAcc::EMPTY,
+            joint_after: vec![Rms::EMPTY; n],
+            joint_whole: vec![Rms::EMPTY; n],
+            unorm: Rms::EMPTY,
+            u_rms: vec![Rms::EMPTY; n],
+            u_peak: vec![f64::NEG_INFINITY; n],
+            u_prev: vec![0.0; n],
+            u_tv: vec![0.0; n],
+            saturated: 0,
+            settling: StayBelow::new(opts.settling_band),
+            s0: None,
+        }
+    }
+
+    /// Adds one control sample. Does not allocate (except, rarely, to grow the reaching-time
+    /// candidates, see the type's doc).
+    pub fn push(&mut self, t: f64, x: &[f64], x_des: &[f64], u: &[f64], diag: &[f64], z: &[f64]) {
+        let n = self.n;
+        let r = &self.reduction;
+        if self.samples == 0 {
+            self.t_first = t;
+        }
+        self.t_last = t;
+        let after = t >= self.opts.transient - 1e-12;
+        let (mut a, mut b, mut c, mut d, mut e) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut sat = false;
+        for i in 0..n {
+            let eq = x[i] - x_des[i];
+            let et = x[n + i] - x_des[n + i];
+            a += eq * eq;
+            b += et * et;
+            c += (r[i] * et) * (r[i] * et);
+            let ed = eq - r[i] * et;
+            d += ed * ed;
+            e += u[i] * u[i];
+            self.joint_whole[i].push(t, eq.abs());
+            if after {
+                self.joint_after[i].push(t, eq.abs());
+            }
+            self.u_rms[i].push(t, u[i]);
+            self.u_peak[i] = max_with(self.u_peak[i], u[i].abs());
+            if self.samples > 0 {
+                self.u_tv[i] += (u[i] - self.u_prev[i]).abs();
+            }
+            self.u_prev[i] = u[i];
+            let l = self.input_limits[i];
+            if l.is_finite() && u[i].abs() >= l * (1.0 - 1e-12) {
+                sat = true;
+            }
+        }
+        let link = a.sqrt();
+        self.link.push(t, link, after);
+        self.motor.push(t, b.sqrt(), after);
+        self.motor_link.push(t, c.sqrt(), after);
+        self.deflection.push(t, d.sqrt(), after);
+        self.unorm.push(t, e.sqrt());
+        self.saturated += usize::from(sat);
+        self.settling.push(t, link);
+        if let Some(reach) = self.reaching.as_mut() {
+            let s = self.sliding.iter().map(|&i| diag[i].powi(2)).sum::<f64>().sqrt();
+            if self.s0.is_none() {
+                self.s0 = Some(s);
+            }
+            let err: f64 = (0..4 * n).map(|j| (self.error_scale[j] * (x[j] - x_des[j])).powi(2)).sum::<f64>().sqrt();
+            reach.push(t, s, err, after);
+        }
+        for ((j, _), (fin, peak)) in self.estimates.iter().zip(&mut self.estimate_values) {
+            *fin = z[*j];
+            *peak = max_with(*peak, z[*j]);
+        }
+        self.samples += 1;
+    }
+
+    /// Samples pushed so far.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// ‖s‖₂ at the first sample (controllers with sliding variables).
+    pub fn initial_sliding_norm(&self) -> Option<f64> {
+        self.s0
+    }
+
+    /// The weighted error norm `‖scale ∘ (x − x_des)‖₂` at the reaching time (`None` if s
+    /// never reached its band or the controller has no sliding variables).
+    pub fn error_at_reaching(&self) -> Option<f64> {
+        self.reaching.as_ref().and_then(|r| r.reaching()).and_then(|(_, e)| e)
+    }
+
+    /// The metrics of the samples so far.
+    pub fn metrics(&self) -> Metrics {
+        let len = self.samples;
+        let span = self.t_last - self.t_first;
+        let link_rms_per_joint =
+            self.joint_after.iter().zip(&self.joint_whole).map(|(a, w)| if a.count > 0 { a.value() } else { w.value() }).collect();
+        let input_peak_per_joint = self.u_peak.clone();
+        let chattering_index_per_joint: Vec<f64> = self
+            .u_tv
+            .iter()
+            .map(|tv| {
+                if len < 2 {
+                    0.0
+                } else if span > 0.0 {
+                    tv / span
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        Metrics {
+            samples: len,
+            duration: if len > 0 { span } else { 0.0 },
+            transient: self.opts.transient,
+            link_error: self.link.stats(),
+            motor_error: self.motor.stats(),
+            motor_error_link_side: self.motor_link.stats(),
+            deflection_error: self.deflection.stats(),
+            link_rms_per_joint,
+            input_rms: self.unorm.value(),
+            input_peak: input_peak_per_joint.iter().fold(f64::NEG_INFINITY, |m, &a| max_with(m, a)),
+            input_rms_per_joint: self.u_rms.iter().map(Rms::value).collect(),
+            input_peak_per_joint,
+            chattering_index: chattering_index_per_joint.iter().sum(),
+            chattering_index_per_joint,
+            saturation_fraction: if len > 0 { self.saturated as f64 / len as f64 } else { 0.0 },
+            sliding: self.reaching.as_ref().and_then(|r| r.reaching()).map(|(r, _)| r),
+            settling_band: self.opts.settling_band,
+            settling_time: self.settling.time(),
+            estimates: self
+                .estimates
+                .iter()
+                .zip(&self.estimate_values)
+                .map(|((_, name), &(f, p))| (name.clone(), Estimate { final_value: f, peak: p }))
+                .collect(),
+        }
+    }
 }
 
 /// The stats of a signal `v` sampled at `t`.
 pub fn error_stats(t: &[f64], v: &[f64], transient: f64) -> ErrorStats {
-    let k0 = window_start(t, transient);
-    let after = k0 < t.len();
-    ErrorStats {
-        rms: rms(t, v),
-        max: max(v),
-        rms_after_transient: after.then(|| rms(&t[k0..], &v[k0..])),
-        max_after_transient: after.then(|| max(&v[k0..])),
+    let mut acc = StatsAcc::EMPTY;
+    for (&ti, &vi) in t.iter().zip(v) {
+        acc.push(ti, vi, ti >= transient - 1e-12);
     }
+    acc.stats()
 }
 
 /// First sample time after which `v ≤ tol` holds to the end (`None` if the last sample is
 /// above it).
 pub fn time_to_stay_below(t: &[f64], v: &[f64], tol: f64) -> Option<f64> {
-    // NaN counts as outside the band.
-    match v.iter().rposition(|&a| a.is_nan() || a > tol) {
-        None => t.first().copied(),
-        Some(k) if k + 1 < v.len() => Some(t[k + 1]),
-        Some(_) => None,
+    let mut acc = StayBelow::new(tol);
+    for (&ti, &vi) in t.iter().zip(v) {
+        acc.push(ti, vi);
     }
+    acc.time()
 }
 
 /// Total variation per second, `Σ |v(k+1) − v(k)| / T`.
@@ -194,95 +707,13 @@ pub fn total_variation_rate(t: &[f64], v: &[f64]) -> f64 {
     }
 }
 
-/// Computes the metrics of a record.
+/// Computes the metrics of a record (through [`MetricsAccumulator`]).
 pub fn compute(rec: &Record, opts: &MetricsOptions) -> Metrics {
-    let n = rec.n();
-    let len = rec.len();
-    let t = &rec.t;
-    let r = &rec.reduction;
-    let mut link = Vec::with_capacity(len);
-    let mut motor = Vec::with_capacity(len);
-    let mut motor_link = Vec::with_capacity(len);
-    let mut defl = Vec::with_capacity(len);
-    let mut unorm = Vec::with_capacity(len);
-    let mut per_joint_e: Vec<Vec<f64>> = vec![Vec::with_capacity(len); n];
-    let mut per_joint_u: Vec<Vec<f64>> = vec![Vec::with_capacity(len); n];
-    let mut saturated = 0usize;
-    for k in 0..len {
-        let (x, xd, u) = (rec.x(k), rec.x_des(k), rec.u(k));
-        let (mut a, mut b, mut c, mut d, mut e) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        let mut sat = false;
-        for i in 0..n {
-            let eq = x[i] - xd[i];
-            let et = x[n + i] - xd[n + i];
-            a += eq * eq;
-            b += et * et;
-            c += (r[i] * et) * (r[i] * et);
-            let ed = eq - r[i] * et;
-            d += ed * ed;
-            e += u[i] * u[i];
-            per_joint_e[i].push(eq.abs());
-            per_joint_u[i].push(u[i]);
-            let l = rec.input_limits[i];
-            if l.is_finite() && u[i].abs() >= l * (1.0 - 1e-12) {
-                sat = true;
-            }
-        }
-        link.push(a.sqrt());
-        motor.push(b.sqrt());
-        motor_link.push(c.sqrt());
-        defl.push(d.sqrt());
-        unorm.push(e.sqrt());
-        saturated += usize::from(sat);
+    let mut acc = MetricsAccumulator::new(rec, opts, None);
+    for k in 0..rec.len() {
+        acc.push(rec.t[k], rec.x(k), rec.x_des(k), rec.u(k), rec.diag(k), rec.z(k));
     }
-    let tr = opts.transient;
-    let k0 = window_start(t, tr);
-    let link_rms_per_joint = per_joint_e.iter().map(|v| if k0 < len { rms(&t[k0..], &v[k0..]) } else { rms(t, v) }).collect();
-    let input_peak_per_joint: Vec<f64> = per_joint_u.iter().map(|v| max(&v.iter().map(|a| a.abs()).collect::<Vec<_>>())).collect();
-    let chattering_index_per_joint: Vec<f64> = per_joint_u.iter().map(|v| total_variation_rate(t, v)).collect();
-    let sliding_idx = rec.sliding_indices();
-    let sliding = (!sliding_idx.is_empty() && len > 0).then(|| {
-        let m = rec.diagnostic_names.len();
-        let s: Vec<f64> = (0..len).map(|k| sliding_idx.iter().map(|&i| rec.diag[k * m + i].powi(2)).sum::<f64>().sqrt()).collect();
-        let max_norm = max(&s);
-        let tolerance = opts.reaching_tolerance.unwrap_or(opts.reaching_relative_tolerance * max_norm);
-        Reaching {
-            max_norm,
-            final_norm: s[len - 1],
-            rms_after_transient: (k0 < len).then(|| rms(&t[k0..], &s[k0..])),
-            tolerance,
-            reaching_time: time_to_stay_below(t, &s, tolerance),
-        }
-    });
-    let mut estimates = BTreeMap::new();
-    let nz = rec.internal_names.len();
-    for (j, name) in rec.internal_names.iter().enumerate() {
-        if (name.starts_with("alpha_hat") || name.starts_with("beta_hat")) && len > 0 {
-            let v: Vec<f64> = (0..len).map(|k| rec.z[k * nz + j]).collect();
-            estimates.insert(name.clone(), Estimate { final_value: v[len - 1], peak: max(&v) });
-        }
-    }
-    Metrics {
-        samples: len,
-        duration: if len > 0 { t[len - 1] - t[0] } else { 0.0 },
-        transient: tr,
-        link_error: error_stats(t, &link, tr),
-        motor_error: error_stats(t, &motor, tr),
-        motor_error_link_side: error_stats(t, &motor_link, tr),
-        deflection_error: error_stats(t, &defl, tr),
-        link_rms_per_joint,
-        input_rms: rms(t, &unorm),
-        input_peak: max(&input_peak_per_joint),
-        input_rms_per_joint: per_joint_u.iter().map(|v| rms(t, v)).collect(),
-        input_peak_per_joint,
-        chattering_index: chattering_index_per_joint.iter().sum(),
-        chattering_index_per_joint,
-        saturation_fraction: if len > 0 { saturated as f64 / len as f64 } else { 0.0 },
-        sliding,
-        settling_band: opts.settling_band,
-        settling_time: time_to_stay_below(t, &link, opts.settling_band),
-        estimates,
-    }
+    acc.metrics()
 }
 
 #[cfg(test)]
@@ -389,5 +820,55 @@ mod tests {
         let m = compute(&rec, &MetricsOptions::default());
         let a = m.estimates["alpha_hat"];
         assert_eq!((a.final_value, a.peak), (3.0, 3.0));
+    }
+
+    #[test]
+    fn online_reaching_is_the_sample_after_the_last_one_above_the_final_tolerance() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..200 {
+            let len = 1 + (rnd() * 400.0) as usize;
+            let t: Vec<f64> = (0..len).map(|k| k as f64 * 0.01).collect();
+            // Decaying with noise and late bumps; sometimes growing at the end.
+            let v: Vec<f64> = (0..len)
+                .map(|k| {
+                    let base = (-(k as f64) / (5.0 + 50.0 * rnd())).exp() * (1.0 + 0.5 * rnd());
+                    base + if rnd() < 0.03 { 0.05 * rnd() } else { 0.0 } + if case % 7 == 0 && k + 3 > len { 1.0 } else { 0.0 }
+                })
+                .collect();
+            let e: Vec<f64> = (0..len).map(|_| rnd()).collect();
+            for (abs, rel) in [(None, 1e-2), (None, 1e-3), (Some(0.02), 0.0)] {
+                let mut acc = ReachingAcc::new(abs, rel);
+                for k in 0..len {
+                    acc.push(t[k], v[k], e[k], true);
+                }
+                let (r, err) = acc.reaching().unwrap();
+                let tol = abs.unwrap_or(rel * v.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+                let expect = match v.iter().rposition(|&a| a > tol) {
+                    None => Some(0),
+                    Some(k) if k + 1 < len => Some(k + 1),
+                    Some(_) => None,
+                };
+                assert_eq!(r.reaching_time, expect.map(|k| t[k]), "case {case} {abs:?} {rel}");
+                assert_eq!(err, expect.map(|k| e[k]), "case {case}");
+                assert_eq!(r.tolerance, tol);
+            }
+        }
+    }
+
+    #[test]
+    fn reaching_candidates_stay_few_for_a_decaying_norm() {
+        let mut acc = ReachingAcc::new(None, 1e-3);
+        for k in 0..200_000 {
+            let t = k as f64 * 1e-4;
+            acc.push(t, (-t / 0.05).exp() + 1e-9 * (k % 3) as f64, 0.0, true);
+        }
+        // Values above 1e-3 · max last ln(1000) · 0.05 s ≈ 3454 samples.
+        assert!(acc.stack.len() < 3500, "{}", acc.stack.len());
+        let reach = acc.reaching().unwrap().0.reaching_time.unwrap();
+        assert!((reach - 1000f64.ln() * 0.05).abs() < 2e-4, "{reach}");
     }
 }

@@ -39,6 +39,24 @@ pub fn atomic_write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     })
 }
 
+/// Checks, before any work, that `dir` can hold results: created if missing, not a file,
+/// writable (a probe file is created and removed).
+///
+/// # Errors
+/// One line naming the directory: `out/x: is a file`, `out/x: not writable (Permission
+/// denied …)`.
+pub fn check_out_dir(dir: &Path) -> std::io::Result<()> {
+    let err = |kind: std::io::ErrorKind, what: String| std::io::Error::new(kind, format!("{}: {what}", dir.display()));
+    if dir.exists() && !dir.is_dir() {
+        return Err(err(std::io::ErrorKind::AlreadyExists, "is a file, not a directory".into()));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| err(e.kind(), format!("cannot create it ({e})")))?;
+    let probe = dir.join(format!(".fjm-write-probe-{}", std::process::id()));
+    std::fs::File::create(&probe).map_err(|e| err(e.kind(), format!("not writable ({e})")))?;
+    std::fs::remove_file(&probe).map_err(|e| err(e.kind(), format!("cannot remove a file in it ({e})")))?;
+    Ok(())
+}
+
 /// A number for CSV: the shortest text that reads back to the same `f64`, in scientific
 /// notation outside [1e-4, 1e6).
 pub fn fmt_f64(v: f64) -> String {

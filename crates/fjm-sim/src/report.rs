@@ -155,6 +155,15 @@ pub fn evaluate(loaded: &LoadedScenario) -> Result<(Record, Metrics, Option<Dive
     evaluate_with_collision(loaded).map(|e| (e.record, e.metrics, e.divergence, e.clock, e.wall_time_s))
 }
 
+/// Builds and runs a scenario without writing or keeping anything: its metrics and the
+/// divergence, if any (what a sweep row needs).
+///
+/// # Errors
+/// [`ScenarioError`] when it cannot be built.
+pub fn evaluate_metrics(loaded: &LoadedScenario) -> Result<(Metrics, Option<Divergence>), ScenarioError> {
+    evaluate_with_collision(loaded).map(|e| (e.metrics, e.divergence))
+}
+
 /// What [`evaluate_with_collision`] returns.
 #[derive(Clone, Debug)]
 pub struct Evaluation {

@@ -323,9 +323,13 @@ fn shards_of_a_sweep_are_the_sweep() {
 fn a_sweep_value_that_breaks_the_scenario_is_named_before_anything_runs() {
     let base = load(&[], "").unwrap();
     let plan = SweepPlan { params: vec![SweepParam::parse("controller.gamma=0.5,1.5").unwrap()], mode: SweepMode::Grid };
+    let key = |e: fjm_sim::SweepError| match e {
+        fjm_sim::SweepError::Scenario(e) => e.key().to_string(),
+        other => panic!("not a scenario error: {other}"),
+    };
     let e = run_points(&base, &plan.params, &plan.points().unwrap(), true, false).unwrap_err();
-    assert_eq!(e.key(), "controller.gamma", "{e}");
+    assert_eq!(key(e), "controller.gamma");
     let plan = SweepPlan { params: vec![SweepParam::parse("controller.bogus=1").unwrap()], mode: SweepMode::Grid };
     let e = run_points(&base, &plan.params, &plan.points().unwrap(), true, false).unwrap_err();
-    assert_eq!(e.key(), "controller.bogus", "{e}");
+    assert_eq!(key(e), "controller.bogus");
 }

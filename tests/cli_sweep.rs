@@ -1,0 +1,137 @@
+//! `fjm sweep` and `fjm merge` refusals: every shard has a manifest, and a merge refuses
+//! missing, repeated, header-only, foreign and out-of-range shards with one line each; a
+//! repeated `--param` and an `--out` that is a file are refused before anything runs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn fjm_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fjm")).args(args).current_dir(dir).output().expect("run fjm")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("fjm-cli-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+/// A planar2 scenario of `duration` s at 2 kHz, written to `dir/name`.
+fn scenario(dir: &Path, name: &str, duration: &str) -> PathBuf {
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/planar2");
+    let s = format!(
+        r#"name = "short"
+[robot]
+urdf = "{u}"
+drives = "{d}"
+[reference]
+kind = "consistent"
+trajectory = {{ kind = "signals", joints = [{{ kind = "sine", amplitude = 0.5, omega = 1.0 }}, {{ kind = "sine", amplitude = 0.4, omega = 1.3 }}] }}
+[initial]
+offset = [0.05, 0.05]
+[controller]
+kind = "rafsmc"
+[timing]
+duration = {duration}
+control_rate = 2000.0
+plant_step = 5e-4
+[output]
+plots = false
+transient = 0.01
+"#,
+        u = robots.join("planar2.urdf").display(),
+        d = robots.join("planar2.drives.toml").display()
+    );
+    let p = dir.join(name);
+    std::fs::write(&p, s).unwrap();
+    p
+}
+
+/// Exit 2 and one stderr line containing every needle.
+fn assert_refused(o: &Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert_eq!(err.lines().count(), 1, "one stderr line expected: {err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr `{err}` does not contain `{n}`");
+    }
+}
+
+fn sweep(dir: &Path, sc: &Path, out: &str, shard: &str) {
+    let o =
+        fjm_in(dir, &["sweep", sc.to_str().unwrap(), "--param", "controller.mu=0.5,0.8,1.0", "--shard", shard, "--out", out, "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn copy(dir: &Path, from: &str, to: &str) {
+    std::fs::create_dir_all(dir.join(to)).unwrap();
+    for e in std::fs::read_dir(dir.join(from)).unwrap().flatten() {
+        std::fs::copy(e.path(), dir.join(to).join(e.file_name())).unwrap();
+    }
+}
+
+#[test]
+fn merge_refuses_missing_duplicate_header_only_foreign_and_out_of_range_shards() {
+    let dir = scratch("refusals");
+    let sc = scenario(&dir, "s.toml", "0.02");
+    let other = scenario(&dir, "other.toml", "0.03");
+    sweep(&dir, &sc, "a", "0/2");
+    sweep(&dir, &sc, "b", "1/2");
+    let m = serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(dir.join("b/sweep.shard-1-of-2.manifest.json")).unwrap())
+        .unwrap();
+    assert_eq!((m["shard"]["index"].as_u64(), m["shard"]["count"].as_u64(), m["runs"].as_u64()), (Some(1), Some(2), Some(3)));
+    assert!(m["scenario_hash"].as_str().unwrap().starts_with("fnv1a64:"));
+    assert_eq!(m["params"][0]["path"], "controller.mu");
+    let ok = fjm_in(&dir, &["merge", "a", "b", "--out", "m/sweep.csv", "--quiet"]);
+    assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stderr));
+    assert!(dir.join("m/sweep.manifest.json").is_file());
+
+    assert_refused(&fjm_in(&dir, &["merge", "a", "--out", "x.csv"]), &["shard 1 of 2 missing"]);
+    assert_refused(&fjm_in(&dir, &["merge", "a", "a/sweep.shard-0-of-2.csv", "b", "--out", "x.csv"]), &["shard 0 of 2 is given twice"]);
+
+    // Header only.
+    copy(&dir, "b", "h");
+    let csv = dir.join("h/sweep.shard-1-of-2.csv");
+    let head = std::fs::read_to_string(&csv).unwrap().lines().next().unwrap().to_string();
+    std::fs::write(&csv, format!("{head}\n")).unwrap();
+    assert_refused(&fjm_in(&dir, &["merge", "a", "h", "--out", "x.csv"]), &["h/sweep.shard-1-of-2.csv", "header only"]);
+
+    // A row outside its shard.
+    copy(&dir, "b", "r");
+    let csv = dir.join("r/sweep.shard-1-of-2.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    std::fs::write(&csv, text.replacen("\n1,", "\n7,", 1)).unwrap();
+    assert_refused(&fjm_in(&dir, &["merge", "a", "r", "--out", "x.csv"]), &["run 7 is not in shard 1 of 2"]);
+
+    // Another scenario.
+    sweep(&dir, &other, "o", "1/2");
+    assert_refused(&fjm_in(&dir, &["merge", "a", "o", "--out", "x.csv"]), &["from another sweep", "scenario"]);
+
+    // Another grid.
+    let o =
+        fjm_in(&dir, &["sweep", sc.to_str().unwrap(), "--param", "controller.mu=0.5,0.9,1.0", "--shard", "1/2", "--out", "g", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_refused(&fjm_in(&dir, &["merge", "a", "g", "--out", "x.csv"]), &["from another sweep", "parameter grid"]);
+
+    // No manifest.
+    copy(&dir, "b", "n");
+    std::fs::remove_file(dir.join("n/sweep.shard-1-of-2.manifest.json")).unwrap();
+    assert_refused(&fjm_in(&dir, &["merge", "a", "n", "--out", "x.csv"]), &["no manifest"]);
+    assert!(!dir.join("x.csv").exists(), "nothing written by a refused merge");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_repeated_param_and_an_out_that_is_a_file_are_refused_before_any_run() {
+    let dir = scratch("early");
+    let sc = scenario(&dir, "s.toml", "1000.0");
+    let sc = sc.to_str().unwrap();
+    let o = fjm_in(&dir, &["sweep", sc, "--param", "controller.mu=0.5", "--param", "controller.mu=0.8"]);
+    assert_refused(&o, &["--param controller.mu", "twice"]);
+    std::fs::write(dir.join("file"), "x").unwrap();
+    let start = std::time::Instant::now();
+    let o = fjm_in(&dir, &["sweep", sc, "--param", "controller.mu=0.5", "--out", "file", "--force"]);
+    assert_refused(&o, &["--out", "file", "is a file"]);
+    assert!(start.elapsed().as_secs() < 30, "refused before the 1000 s run");
+    std::fs::remove_dir_all(&dir).ok();
+}
