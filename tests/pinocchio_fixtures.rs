@@ -63,7 +63,11 @@ fn check_fixture(path: &Path) -> usize {
     } else {
         repo().join(urdf)
     };
-    let robot = fjm::urdf::load_urdf(&urdf_path).unwrap_or_else(|e| panic!("{name}: {e}"));
+    // Fixtures made with `mimic=True` (Pinocchio's JointModelMimic) compare the reduced
+    // dynamics; the others were made with Pinocchio's default (mimic joints independent).
+    let mimic = if fx["mimic"].as_bool() == Some(true) { fjm::urdf::MimicMode::Follow } else { fjm::urdf::MimicMode::Independent };
+    let options = fjm::urdf::LoadOptions { mimic, ..Default::default() };
+    let robot = fjm::urdf::load_urdf_with(&urdf_path, options).unwrap_or_else(|e| panic!("{name}: {e}"));
     let model = &robot.model;
     let names: Vec<String> = fx["joint_names"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect();
     let n = names.len();

@@ -11,9 +11,13 @@
 //! - the inertia is given at `<inertial><origin>` with its rpy applied; a missing
 //!   `<inertial>` is zero mass (fine on a fixed link, an error when it leaves a moving
 //!   subtree massless);
-//! - a `<mimic>` on a movable joint loads: the joint stays an independent degree of freedom
-//!   (as Pinocchio does by default) and a warning says so; a `<mimic>` on a fixed joint is
-//!   ignored; a `<mimic>` naming a joint that does not exist is an error;
+//! - a `<mimic>` on a movable joint makes it follow its leader, `q_f = multiplier · q_leader +
+//!   offset`, with no degree of freedom of its own: the model's coordinates are the
+//!   independent joints (chains of mimics resolve to the root leader; reduced dynamics in
+//!   `fjm_dynamics::mimic`). [`MimicMode::Independent`] keeps every mimic joint an independent
+//!   degree of freedom instead (Pinocchio's default), with a warning per joint. A `<mimic>` on
+//!   a fixed joint is ignored; a `<mimic>` naming a joint that does not exist, itself or a
+//!   fixed joint, and a cycle of mimics, are errors;
 //! - meshes, `package://` references, `<gazebo>` and `<dynamics>` do not enter the rigid
 //!   dynamics; `<transmission>` only yields [`DriveHint`]s (Drake's `drake:rotor_inertia`,
 //!   `drake:gear_ratio`, ROS `mechanicalReduction`).
@@ -73,11 +77,13 @@ pub struct Robot {
     pub name: String,
     /// The rigid-body model (fixed joints merged).
     pub model: Model<f64>,
-    /// One per movable joint, in model order: the joint as the URDF describes it.
+    /// One per movable joint, in body order (mimic followers included,
+    /// `model.body_joint_names()`): the joint as the URDF describes it.
     pub joints: Vec<JointInfo>,
-    /// One per movable joint, in model order: drive data found in `<transmission>` elements.
+    /// One per degree of freedom, in the order of `q` (`model.joint_names()`; a mimic
+    /// follower has none): drive data found in `<transmission>` elements.
     pub drive_hints: Vec<DriveHint>,
-    /// Things that loaded but deserve a look (mimic joints treated as independent, a
+    /// Things that loaded but deserve a look (mimic joints kept independent, a
     /// revolute joint without `<limit>`, an axis that was not a unit vector, …).
     pub warnings: Vec<String>,
     /// The file it came from ([`load_urdf`]); `None` for [`parse_urdf`].
@@ -176,7 +182,7 @@ impl fmt::Display for JointKind {
     }
 }
 
-/// A `<mimic>` element as written (not enforced: the joint stays independent).
+/// A `<mimic>` element as written (enforced unless [`MimicMode::Independent`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mimic {
     /// The joint it follows.
@@ -205,9 +211,33 @@ pub struct JointInfo {
     pub mimic: Option<Mimic>,
 }
 
+/// What a `<mimic>` on a movable joint does.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MimicMode {
+    /// The joint follows its leader (one degree of freedom for the group; the default).
+    #[default]
+    Follow,
+    /// The joint stays an independent degree of freedom; a warning per joint says the
+    /// constraint is not enforced (Pinocchio's default parser).
+    Independent,
+}
+
+impl std::str::FromStr for MimicMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "follow" => Ok(MimicMode::Follow),
+            "independent" => Ok(MimicMode::Independent),
+            other => Err(format!("unknown mimic mode `{other}` (expected \"follow\" or \"independent\")")),
+        }
+    }
+}
+
 /// Opt-ins of the loader (all off by default: the strict behaviour of [`parse_urdf`]).
 #[derive(Clone, Copy, Default)]
 pub struct LoadOptions<'a> {
+    /// Whether mimic joints follow their leader (default) or stay independent.
+    pub mimic: MimicMode,
     /// Mass properties for links without `<inertial>` (see [`parse_urdf_filling_inertia`]).
     pub fill: Option<InertiaFill<'a>>,
     /// Replace every inertia tensor the model builder would refuse (not positive definite,
@@ -219,7 +249,11 @@ pub struct LoadOptions<'a> {
 
 impl fmt::Debug for LoadOptions<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("LoadOptions").field("fill", &self.fill.is_some()).field("repair_inertia", &self.repair_inertia).finish()
+        f.debug_struct("LoadOptions")
+            .field("mimic", &self.mimic)
+            .field("fill", &self.fill.is_some())
+            .field("repair_inertia", &self.repair_inertia)
+            .finish()
     }
 }
 
@@ -340,7 +374,7 @@ fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
         let spec = joint_spec(j, jf.has_limit, &mut warnings)?;
         b.add_joint(spec)?;
     }
-    check_mimics(&u.joints, &mut warnings)?;
+    check_mimics(&u.joints, options.mimic, &mut b, &mut warnings)?;
     let model = b.build()?;
     warnings.extend(model.notes().iter().cloned());
     for l in &filled_inertia {
@@ -351,7 +385,7 @@ fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
     }
 
     let by_name: HashMap<&str, &urdf_rs::Joint> = u.joints.iter().map(|j| (j.name.as_str(), j)).collect();
-    let joints = model.joint_names().iter().filter_map(|n| by_name.get(n.as_str())).map(|j| joint_info(j)).collect::<Vec<_>>();
+    let joints = model.body_joint_names().iter().filter_map(|n| by_name.get(n.as_str())).map(|j| joint_info(j)).collect::<Vec<_>>();
     let mut drive_hints = drive_hints(&model, &by_name, &facts.transmissions, &mut warnings)?;
     for h in &mut drive_hints {
         let has_limit = u.joints.iter().zip(&facts.joints).find(|(j, _)| j.name == h.joint).is_some_and(|(_, jf)| jf.has_limit);
@@ -444,9 +478,9 @@ fn joint_spec(j: &urdf_rs::Joint, has_limit: bool, warnings: &mut Vec<String>) -
     })
 }
 
-/// Mimic joints are loaded as independent degrees of freedom (Pinocchio's default); the
-/// relation must name an existing movable joint other than itself.
-fn check_mimics(joints: &[urdf_rs::Joint], warnings: &mut Vec<String>) -> Result<(), UrdfError> {
+/// The relation must name an existing movable joint other than itself; then it is given to
+/// the builder ([`MimicMode::Follow`]) or only reported ([`MimicMode::Independent`]).
+fn check_mimics(joints: &[urdf_rs::Joint], mode: MimicMode, b: &mut ModelBuilder, warnings: &mut Vec<String>) -> Result<(), UrdfError> {
     let by_name: HashMap<&str, &urdf_rs::Joint> = joints.iter().map(|j| (j.name.as_str(), j)).collect();
     for j in joints {
         let Some(m) = &j.mimic else { continue };
@@ -458,6 +492,9 @@ fn check_mimics(joints: &[urdf_rs::Joint], warnings: &mut Vec<String>) -> Result
             None => return Err(UrdfError::UnknownMimicJoint { joint: j.name.clone(), mimicked: m.joint.clone() }),
             Some(t) if t.name == j.name => return Err(bad("a joint cannot mimic itself")),
             Some(t) if t.joint_type == urdf_rs::JointType::Fixed => return Err(bad("the mimicked joint is fixed")),
+            Some(_) if mode == MimicMode::Follow => {
+                b.add_mimic(&j.name, &m.joint, m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0))?;
+            }
             Some(_) => warnings.push(format!(
                 "joint `{}` mimics `{}` (multiplier {}, offset {}): loaded as an independent degree of freedom, \
                  the constraint is not enforced",
@@ -548,6 +585,14 @@ fn drive_hints(
             }
         };
         let Some(i) = model.joint_index(joint) else {
+            if let Some(c) = model.body_index(joint).zip(model.coupling()) {
+                let leader = &model.joint_names()[c.1.dof_of_body(c.0)];
+                warnings.push(format!(
+                    "transmission `{}` drives mimic joint `{joint}`, which follows `{leader}` and has no drive of its own; ignored",
+                    t.label
+                ));
+                continue;
+            }
             if joints.contains_key(joint.as_str()) {
                 warnings.push(format!("transmission `{}` drives fixed joint `{joint}`; ignored", t.label));
                 continue;

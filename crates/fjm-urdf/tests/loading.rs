@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use fjm_dynamics::spatial::rpy;
 use fjm_dynamics::{crba, gravity, rnea, Model, Workspace};
-use fjm_urdf::{parse_urdf, DriveHint, JointKind, Mimic, Robot};
+use fjm_urdf::{parse_urdf, parse_urdf_with, DriveHint, JointKind, LoadOptions, Mimic, MimicMode, Robot};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 fn load(xml: &str) -> Robot {
@@ -192,8 +192,31 @@ fn gripper(mimic_on_fixed: &str) -> String {
 }
 
 #[test]
-fn mimic_joint_is_independent_with_a_warning() {
+fn mimic_joint_follows_its_leader() {
     let r = load(&gripper(""));
+    assert_eq!((r.model.nv(), r.model.nb()), (1, 2), "one degree of freedom for the pair");
+    assert_eq!(r.model.joint_names(), ["finger1"]);
+    assert_eq!(r.model.body_joint_names(), ["finger1", "finger2"]);
+    assert_eq!(r.joints.len(), 2);
+    assert_eq!(r.drive_hints.len(), 1);
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+    let mut q = [0.0; 2];
+    r.model.coupling().unwrap().expand_positions(&[0.01], &mut q);
+    assert_eq!(q, [0.01, 0.011]);
+}
+
+#[test]
+fn a_transmission_of_a_mimic_joint_is_ignored_with_a_warning() {
+    let t = r#"<transmission name="t2"><joint name="finger2"/><actuator name="m2"><mechanicalReduction>50</mechanicalReduction></actuator></transmission></robot>"#;
+    let r = load(&gripper("").replace("</robot>", t));
+    assert_eq!(r.drive_hints.len(), 1);
+    assert!(r.warnings.iter().any(|w| w.contains("`finger2`") && w.contains("follows `finger1`")), "{:?}", r.warnings);
+}
+
+#[test]
+fn mimic_joint_is_independent_on_request_with_a_warning() {
+    let options = LoadOptions { mimic: MimicMode::Independent, ..LoadOptions::default() };
+    let r = parse_urdf_with(&gripper(""), options).unwrap();
     assert_eq!(r.model.nv(), 2, "the mimic joint stays a degree of freedom");
     assert_eq!(r.model.joint_names(), ["finger1", "finger2"]);
     assert_eq!(r.joints[1].mimic, Some(Mimic { joint: "finger1".into(), multiplier: 1.0, offset: 0.001 }));
@@ -207,8 +230,8 @@ fn mimic_joint_is_independent_with_a_warning() {
 fn mimic_on_a_fixed_joint_is_ignored() {
     // Even one naming a joint that does not exist (the Talos arm has such mimics).
     let r = load(&gripper(r#"<mimic joint="no_such_joint"/>"#));
-    assert_eq!(r.model.nv(), 2);
-    assert_eq!(r.warnings.len(), 1, "only finger2's warning: {:?}", r.warnings);
+    assert_eq!(r.model.nv(), 1);
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
 }
 
 fn one_joint_with(extra: &str, robot_attrs: &str) -> String {

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use fjm_dynamics::{aba, bias, crba, gravity, rnea, ModelError, Workspace};
-use fjm_urdf::{load_urdf, parse_urdf, Robot, UrdfError};
+use fjm_urdf::{load_urdf, load_urdf_with, parse_urdf, LoadOptions, MimicMode, Robot, UrdfError};
 use nalgebra::DMatrix;
 
 const SUBDIR: &str = "share/example-robot-data/robots";
@@ -80,7 +80,7 @@ fn check_consistency(robot: &Robot, rel: &str) {
     }
 }
 
-/// (file, nv, number of mimic warnings, number of joints with a gear-ratio hint).
+/// (file, movable joints nb, movable mimic joints, number of joints with a gear-ratio hint).
 const FIXED_BASE_ARMS: &[(&str, usize, usize, usize)] = &[
     ("ur_description/urdf/ur5_robot.urdf", 6, 0, 6),
     ("ur_description/urdf/ur5_joint_limited_robot.urdf", 6, 0, 6),
@@ -102,26 +102,41 @@ const FIXED_BASE_ARMS: &[(&str, usize, usize, usize)] = &[
 #[test]
 fn fixed_base_vendor_arms_load_unchanged() {
     let Some(dir) = robots_dir() else { return };
-    for &(rel, nv, mimics, gears) in FIXED_BASE_ARMS {
+    for &(rel, nb, mimics, gears) in FIXED_BASE_ARMS {
+        // Default: mimic joints follow their leader, nv = nb − mimics.
         let r = load(&dir, rel);
-        assert_eq!(r.model.nv(), nv, "{rel}: nv");
-        assert_eq!(r.joints.len(), nv, "{rel}: joint infos");
-        assert_eq!(r.drive_hints.len(), nv, "{rel}: drive hints");
-        let n_mimic = r.warnings.iter().filter(|w| w.contains("mimics")).count();
-        assert_eq!(n_mimic, mimics, "{rel}: mimic warnings {:?}", r.warnings);
+        assert_eq!((r.model.nb(), r.model.nv()), (nb, nb - mimics), "{rel}: nb, nv");
+        assert_eq!(r.joints.len(), nb, "{rel}: joint infos");
+        assert_eq!(r.joints.iter().filter(|j| j.mimic.is_some()).count(), mimics, "{rel}: mimic infos");
+        assert_eq!(r.drive_hints.len(), nb - mimics, "{rel}: drive hints");
+        assert!(!r.warnings.iter().any(|w| w.contains("mimics")), "{rel}: {:?}", r.warnings);
         assert_eq!(r.drive_hints.iter().filter(|h| h.gear_ratio.is_some()).count(), gears, "{rel}: gear hints");
         assert!(r.model.moving_mass() > 0.0, "{rel}");
+        check_consistency(&r, rel);
+        // Opt-in: every mimic joint independent, one warning each.
+        let options = LoadOptions { mimic: MimicMode::Independent, ..LoadOptions::default() };
+        let r = load_urdf_with(&dir.join(rel), options).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        assert_eq!(r.model.nv(), nb, "{rel}: nv independent");
+        assert_eq!(r.drive_hints.len(), nb, "{rel}: drive hints independent");
+        let n_mimic = r.warnings.iter().filter(|w| w.contains("mimics")).count();
+        assert_eq!(n_mimic, mimics, "{rel}: mimic warnings {:?}", r.warnings);
         check_consistency(&r, rel);
     }
 }
 
 #[test]
-fn panda_mimic_finger_is_independent() {
+fn panda_mimic_finger_follows_unless_independent() {
     let Some(dir) = robots_dir() else { return };
     let r = load(&dir, "panda_description/urdf/panda.urdf");
-    assert_eq!(r.model.joint_names()[7..], ["panda_finger_joint1", "panda_finger_joint2"]);
+    assert_eq!(r.model.joint_names()[7..], ["panda_finger_joint1"]);
+    assert_eq!(r.model.body_joint_names()[7..], ["panda_finger_joint1", "panda_finger_joint2"]);
     let mimic = r.joints[8].mimic.as_ref().map(|m| m.joint.as_str());
     assert_eq!(mimic, Some("panda_finger_joint1"));
+    let c = r.model.coupling().expect("coupled");
+    assert_eq!((c.dof_of_body(8), c.multiplier(8), c.offset(8)), (7, 1.0, 0.0));
+    let options = LoadOptions { mimic: MimicMode::Independent, ..LoadOptions::default() };
+    let r = load_urdf_with(&dir.join("panda_description/urdf/panda.urdf"), options).unwrap();
+    assert_eq!(r.model.joint_names()[7..], ["panda_finger_joint1", "panda_finger_joint2"]);
     assert!(r.warnings.iter().any(|w| w.contains("`panda_finger_joint2`") && w.contains("independent")));
 }
 
@@ -151,7 +166,8 @@ fn vendor_files_match_pinocchio_fixtures() {
         let text = std::fs::read_to_string(e.path()).unwrap_or_default();
         let Ok(fx) = serde_json::from_str::<serde_json::Value>(&text) else { continue };
         let Some(rel) = fx["urdf"].as_str().and_then(|u| u.strip_prefix("example-robot-data/robots/")) else { continue };
-        let r = load_urdf(&dir.join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let mimic = if fx["mimic"].as_bool() == Some(true) { MimicMode::Follow } else { MimicMode::Independent };
+        let r = load_urdf_with(&dir.join(rel), LoadOptions { mimic, ..LoadOptions::default() }).unwrap_or_else(|e| panic!("{rel}: {e}"));
         let names: Vec<String> = fx["joint_names"].as_array().into_iter().flatten().filter_map(|v| v.as_str().map(String::from)).collect();
         assert_eq!(r.model.joint_names(), names.as_slice(), "{rel}: joint order");
         let m = &r.model;
