@@ -3,7 +3,7 @@
 use std::sync::Mutex;
 
 use fjm_control::{build_controller, ControllerSpec, ReferenceSample};
-use numpy::{PyArray1, PyArrayLike1, AllowTypeChange};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -51,7 +51,8 @@ pub fn to_toml(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
 fn spec_of(spec: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
     let table = if let Ok(s) = spec.cast::<PyString>() {
         let text = s.to_cow()?;
-        let mut t: toml::Table = toml::from_str(&text).map_err(|e| ControllerError::new_err(format!("controller: TOML syntax error: {}", line(e))))?;
+        let mut t: toml::Table =
+            toml::from_str(&text).map_err(|e| ControllerError::new_err(format!("controller: TOML syntax error: {}", line(e))))?;
         match t.remove("controller") {
             Some(toml::Value::Table(c)) => c,
             Some(_) => return Err(ControllerError::new_err("controller: `controller` is not a table")),
@@ -104,7 +105,12 @@ impl Controller {
     /// does not advance the internal states). Raises `fjm.ControllerError`.
     #[new]
     #[pyo3(signature = (spec, plant, *, ts = None, q_design = None))]
-    fn new(spec: &Bound<'_, PyAny>, plant: PyRef<'_, Plant>, ts: Option<f64>, q_design: Option<PyArrayLike1<'_, f64, AllowTypeChange>>) -> PyResult<Self> {
+    fn new(
+        spec: &Bound<'_, PyAny>,
+        plant: PyRef<'_, Plant>,
+        ts: Option<f64>,
+        q_design: Option<PyArrayLike1<'_, f64, AllowTypeChange>>,
+    ) -> PyResult<Self> {
         let spec = spec_of(spec)?;
         let model = plant.model();
         let n = model.n();
@@ -123,7 +129,8 @@ impl Controller {
             }
             None => vec![0.0; n],
         };
-        let inner = build_controller(&spec, model, &q, ts, &[]).map_err(|e| ControllerError::new_err(format!("controller: {}", line(e))))?;
+        let inner =
+            build_controller(&spec, model, &q, ts, &[]).map_err(|e| ControllerError::new_err(format!("controller: {}", line(e))))?;
         let nz = inner.n_internal();
         Ok(Self { inner: Mutex::new(inner), spec, ts, z: vec![0.0; nz], zdot: vec![0.0; nz], u: vec![0.0; n], xdot_zero: vec![0.0; 4 * n] })
     }
@@ -212,7 +219,12 @@ impl Controller {
             return Err(value("reset: one state, not a batch"));
         }
         let xdot = xdd.as_ref().map_or(&self.xdot_zero[..], |r| r.all());
-        self.inner.get_mut().unwrap_or_else(|p| p.into_inner()).init_internal(t0, x0.all(), &ReferenceSample { x_des: xd.all(), xdot_des: xdot }, &mut self.z);
+        self.inner.get_mut().unwrap_or_else(|p| p.into_inner()).init_internal(
+            t0,
+            x0.all(),
+            &ReferenceSample { x_des: xd.all(), xdot_des: xdot },
+            &mut self.z,
+        );
         Ok(())
     }
 
@@ -220,7 +232,14 @@ impl Controller {
     /// ẋ_des = 0) or `(x_des, xdot_des)`. With a period `ts` and `advance=True` the internal
     /// states then advance by `ts · ż` (the loop `fjm.run` simulates).
     #[pyo3(signature = (t, x, reference, *, advance = true))]
-    fn compute<'py>(&mut self, py: Python<'py>, t: f64, x: ArrayArg<'py>, reference: &Bound<'py, PyAny>, advance: bool) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn compute<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        x: ArrayArg<'py>,
+        reference: &Bound<'py, PyAny>,
+        advance: bool,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let nx = 4 * self.u.len();
         let x = rows("x", &x, nx)?;
         let (xd, xdd) = reference_of(reference)?;

@@ -11,6 +11,9 @@ use crate::arrays::{eval, matrix, rows, vec1, ArrayArg};
 use crate::errors::{line, value, DriveFileError, Error};
 use crate::robot::{load, scalar_or_array, Robot};
 
+/// Two arrays returned together.
+type Pair<'py, A> = (Bound<'py, A>, Bound<'py, A>);
+
 /// The URDF's drive hints in the plant's terms.
 fn hints(robot: &fjm_urdf::Robot) -> Vec<DriveHint> {
     robot
@@ -32,7 +35,8 @@ fn load_plant(robot: &fjm_urdf::Robot, drives: &Bound<'_, PyAny>) -> PyResult<(F
             (text, path.display().to_string())
         }
     };
-    let report = parse_drive_file_report(&text, names, &hints(robot)).map_err(|e| DriveFileError::new_err(format!("{origin}: {}", line(e))))?;
+    let report =
+        parse_drive_file_report(&text, names, &hints(robot)).map_err(|e| DriveFileError::new_err(format!("{origin}: {}", line(e))))?;
     let warnings = report.warnings.iter().map(|w| format!("{origin}: {w}")).collect();
     let model = FjmModel::new(robot.model.clone(), report.drives).map_err(|e| DriveFileError::new_err(format!("{origin}: {}", line(e))))?;
     Ok((model, warnings))
@@ -188,7 +192,7 @@ impl Plant {
 
     /// Static equilibrium at link angles q: `(x*, u*)` with x* = [q, θm*, 0, 0] and the input
     /// u* that holds it (not clipped to the input limit).
-    fn equilibrium<'py>(&mut self, py: Python<'py>, q: ArrayArg<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn equilibrium<'py>(&mut self, py: Python<'py>, q: ArrayArg<'py>) -> PyResult<Pair<'py, PyArray1<f64>>> {
         let r = rows("q", &q, self.model.n())?;
         if r.batch.is_some() {
             return Err(value("q: equilibrium takes one configuration (n,)"));
@@ -200,13 +204,7 @@ impl Plant {
     /// The linearization δẋ = A δx + B δU at (x, u): `(A, B)`, (4n × 4n) and (4n × n).
     /// `exact=True` (default): dual-number Jacobians; `False`: central differences.
     #[pyo3(signature = (x, u, *, exact = true))]
-    fn linearize<'py>(
-        &self,
-        py: Python<'py>,
-        x: ArrayArg<'py>,
-        u: ArrayArg<'py>,
-        exact: bool,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    fn linearize<'py>(&self, py: Python<'py>, x: ArrayArg<'py>, u: ArrayArg<'py>, exact: bool) -> PyResult<Pair<'py, PyArrayDyn<f64>>> {
         let lin = self.linearization(&x, &u, exact)?;
         Ok((matrix(py, &lin.a)?, matrix(py, &lin.b)?))
     }

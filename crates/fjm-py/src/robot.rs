@@ -60,7 +60,13 @@ impl Robot {
     }
 
     /// [`eval`] with every argument nv wide and the robot's scratch.
-    fn eval<'py, F>(&mut self, py: Python<'py>, args: &[(&str, &ArrayArg<'py>)], dims: &[usize], f: F) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+    fn eval<'py, F>(
+        &mut self,
+        py: Python<'py>,
+        args: &[(&str, &ArrayArg<'py>)],
+        dims: &[usize],
+        f: F,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
     where
         F: Fn(&Model<f64>, &mut Scratch, &[&[f64]], &mut [f64]) + Send + Sync,
     {
@@ -77,9 +83,12 @@ impl Robot {
         if frame == self.model.root_link() {
             return Ok(0);
         }
-        self.model.link_frames().iter().position(|(n, _, _)| n == frame).map(|k| k + 1).ok_or_else(|| {
-            value(format!("unknown frame `{frame}` (the robot's links: {})", self.frame_names().join(", ")))
-        })
+        self.model
+            .link_frames()
+            .iter()
+            .position(|(n, _, _)| n == frame)
+            .map(|k| k + 1)
+            .ok_or_else(|| value(format!("unknown frame `{frame}` (the robot's links: {})", self.frame_names().join(", "))))
     }
 
     fn frame_names(&self) -> Vec<String> {
@@ -170,13 +179,25 @@ impl Robot {
     }
 
     /// Inverse dynamics τ = D(q) a + C(q, v) v + g(q).
-    fn rnea<'py>(&mut self, py: Python<'py>, q: ArrayArg<'py>, v: ArrayArg<'py>, a: ArrayArg<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    fn rnea<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: ArrayArg<'py>,
+        v: ArrayArg<'py>,
+        a: ArrayArg<'py>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let nv = self.model.nv();
         self.eval(py, &[("q", &q), ("v", &v), ("a", &a)], &[nv], |m, s, x, o| rnea(m, &mut s.ws, x[0], x[1], x[2], o))
     }
 
     /// Forward dynamics (ABA) a = D(q)⁻¹ (τ − C(q, v) v − g(q)).
-    fn aba<'py>(&mut self, py: Python<'py>, q: ArrayArg<'py>, v: ArrayArg<'py>, tau: ArrayArg<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    fn aba<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: ArrayArg<'py>,
+        v: ArrayArg<'py>,
+        tau: ArrayArg<'py>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let nv = self.model.nv();
         self.eval(py, &[("q", &q), ("v", &v), ("tau", &tau)], &[nv], |m, s, x, o| aba(m, &mut s.ws, x[0], x[1], x[2], o))
     }
