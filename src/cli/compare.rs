@@ -12,7 +12,8 @@
 //! `[controllers.<name>]`, `defaults`). A name given twice or unknown is bad input.
 //!
 //! Writes `DIR/<controller>/` (trajectory.csv, summary.json) per controller, and in `DIR`
-//! `compare.csv`, `compare.json` and `compare_errors.{png,svg}`, `compare_input.{png,svg}`
+//! `compare.csv`, `compare.json`, `report.html` (the controllers side by side, docs/report.md)
+//! and `compare_errors.{png,svg}`, `compare_input.{png,svg}`
 //! (a diverged run is drawn up to its divergence and marked; the axes are set by the others).
 //! Exit 1 if any run diverged (all runs still complete and are written), 2 for bad input.
 
@@ -21,6 +22,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use fjm_control::ControllerSpec;
+use fjm_sim::html_report::{write_compare, ReportRun};
 use fjm_sim::output::{atomic_write, csv_field, fmt_f64, write_json};
 use fjm_sim::plot::{plot_compare, CompareRun};
 use fjm_sim::{execute, ControllerTables, ExecuteOptions, RunReport, Scenario, Status, CONTROLLER_NAMES};
@@ -46,6 +48,10 @@ pub struct CompareArgs {
     /// Do not draw the overlaid plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// Do not write report.html (here and in each controller's directory; overrides
+    /// `[output] report`).
+    #[arg(long)]
+    pub no_report: bool,
     /// Run even when the pre-run sampled-data check refuses a controller design.
     #[arg(long)]
     pub force: bool,
@@ -136,12 +142,15 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         // The run's summary.json echoes a scenario that reproduces it with `fjm run`.
         sc.controllers = ControllerTables::default();
         let loaded = base.with_scenario(sc);
-        let report =
-            execute(&loaded, &ExecuteOptions { out_dir: dir.join(&name), plots: Some(false), force: args.force }).map_err(|e| {
-                let mut c = sim_error(e);
-                c.message = format!("controller `{name}`: {}", c.message);
-                c
-            })?;
+        let report = execute(
+            &loaded,
+            &ExecuteOptions { out_dir: dir.join(&name), plots: Some(false), force: args.force, report: args.no_report.then_some(false) },
+        )
+        .map_err(|e| {
+            let mut c = sim_error(e);
+            c.message = format!("controller `{name}`: {}", c.message);
+            c
+        })?;
         reports.push((name, report, gains));
     }
     // Table, CSV, JSON.
@@ -189,6 +198,13 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
             })
             .collect();
         plot_compare(&dir, &runs, &base.scenario.name).map_err(|e| CliError::failed(e.to_string()))?;
+    }
+    if !args.no_report && base.scenario.output.report {
+        let runs: Vec<ReportRun> = reports
+            .iter()
+            .map(|(n, r, gains)| ReportRun { label: n, summary: &r.summary, record: &r.record, gains_source: Some(gains) })
+            .collect();
+        write_compare(&dir, &base, &runs).map_err(|e| CliError::failed(e.to_string()))?;
     }
     let diverged: Vec<&str> = reports.iter().filter(|(_, r, _)| r.summary.status != Status::Ok).map(|(n, _, _)| n.as_str()).collect();
     if !args.quiet || !diverged.is_empty() {

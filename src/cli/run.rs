@@ -2,7 +2,8 @@
 //!
 //! Without a file it runs the embedded default, `scenarios/planar2_tracking.toml` (design
 //! note §3.2 case 1), with its robot paths resolved in this repository. Results go to `DIR`
-//! (default `out/<scenario name>/`): `trajectory.csv`, `summary.json` and the plots. Exit 0 on
+//! (default `out/<scenario name>/`): `trajectory.csv`, `summary.json`, the plots and `report.html`
+//! (docs/report.md). Exit 0 on
 //! success, 2 for a bad scenario (nothing runs), 1 when the run diverges (the results computed
 //! up to then are written, `summary.json` says `"status": "diverged"`).
 
@@ -32,6 +33,9 @@ pub struct RunArgs {
     /// Do not draw plots (overrides `[output] plots`).
     #[arg(long)]
     pub no_plots: bool,
+    /// Do not write report.html (overrides `[output] report`).
+    #[arg(long)]
+    pub no_report: bool,
     /// Run even when the pre-run sampled-data check refuses the controller design.
     #[arg(long)]
     pub force: bool,
@@ -169,8 +173,16 @@ pub fn default_out(name: &str) -> PathBuf {
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let loaded = load(args.scenario.as_deref())?;
     let dir = args.out.clone().unwrap_or_else(|| default_out(&loaded.scenario.name));
-    let report = execute(&loaded, &ExecuteOptions { out_dir: dir.clone(), plots: args.no_plots.then_some(false), force: args.force })
-        .map_err(sim_error)?;
+    let report = execute(
+        &loaded,
+        &ExecuteOptions {
+            out_dir: dir.clone(),
+            plots: args.no_plots.then_some(false),
+            force: args.force,
+            report: args.no_report.then_some(false),
+        },
+    )
+    .map_err(sim_error)?;
     let s = &report.summary;
     if !args.quiet || s.status != Status::Ok {
         print!("{}", table(s, &dir));

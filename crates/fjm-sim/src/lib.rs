@@ -9,6 +9,7 @@
 //! | [`metrics`] | RMS/max errors, input, chattering, reaching and settling times, adaptive estimates (design note §5) |
 //! | [`output`] | `trajectory.csv`, `summary.json`, atomic writes |
 //! | [`plot`] | PNG and SVG plots with min/max envelopes |
+//! | [`html_report`] | `report.html`: header, metrics, interactive plots and a 3-D replay in one self-contained page |
 //! | [`report`] | one scenario end to end |
 //! | [`controllers`] | the optional `[controllers.<name>]` tables: gains of `fjm compare`'s other controllers |
 //! | [`collision`] | the optional `[collision]` section: self-collision and obstacle checks along a run |
@@ -17,7 +18,7 @@
 //! ```no_run
 //! use fjm_sim::{execute, ExecuteOptions, LoadedScenario};
 //! let sc = LoadedScenario::from_path("scenarios/planar2_tracking.toml")?;
-//! let report = execute(&sc, &ExecuteOptions { out_dir: "out/planar2_tracking".into(), plots: Some(false), force: false })?;
+//! let report = execute(&sc, &ExecuteOptions { out_dir: "out/planar2_tracking".into(), plots: Some(false), force: false, report: None })?;
 //! println!("link RMS after the transient: {:?}", report.summary.metrics.link_error.rms_after_transient);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -28,6 +29,7 @@
 
 pub mod collision;
 pub mod controllers;
+pub mod html_report;
 pub mod metrics;
 pub mod output;
 pub mod plot;

@@ -112,6 +112,9 @@ pub enum SimError {
     /// joint and a fix.
     #[error("{}; --force runs it anyway", .0.line())]
     Precheck(Box<Precheck>),
+    /// `report.html` could not be made.
+    #[error(transparent)]
+    Report(#[from] crate::html_report::HtmlReportError),
 }
 
 /// Options of [`execute`].
@@ -123,6 +126,8 @@ pub struct ExecuteOptions {
     pub plots: Option<bool>,
     /// Run even when the pre-run check refuses the design.
     pub force: bool,
+    /// Override `[output] report` (`report.html`).
+    pub report: Option<bool>,
 }
 
 /// A finished run with its outputs.
@@ -248,6 +253,10 @@ pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunRepo
     if opts.plots.unwrap_or(sc.output.plots) {
         files.extend(plot_run(dir, &record, &sc.name)?);
     }
+    let html = opts.report.unwrap_or(sc.output.report);
+    if html {
+        files.push(dir.join(crate::html_report::FILE_NAME));
+    }
     let summary_path = dir.join("summary.json");
     files.push(summary_path.clone());
     let predictions = predictions(sc, &record, &metrics);
@@ -273,6 +282,9 @@ pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunRepo
         wall_time_s: wall,
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
+    if html {
+        crate::html_report::write_run(dir, loaded, crate::html_report::ReportRun::new(&summary, &record))?;
+    }
     write_json(&summary_path, &summary).map_err(io)?;
     Ok(RunReport { summary, record, files })
 }

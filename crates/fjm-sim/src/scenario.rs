@@ -219,11 +219,14 @@ pub struct OutputSpec {
     /// Start of the "after transient" window of the metrics \[s\], ≥ 0.
     #[serde(default = "two")]
     pub transient: f64,
+    /// Write `report.html` (plots and a 3-D replay in one self-contained page).
+    #[serde(default = "yes")]
+    pub report: bool,
 }
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { decimate: 1, plots: true, transient: 2.0 }
+        Self { decimate: 1, plots: true, transient: 2.0, report: true }
     }
 }
 

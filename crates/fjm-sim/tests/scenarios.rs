@@ -253,7 +253,7 @@ fn a_toml_syntax_error_has_a_line() {
 fn a_short_run_writes_csv_summary_and_plots() {
     let dir = scratch("short-run");
     let l = load(&[("plots = false", "plots = true")], "").unwrap();
-    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: None, force: false }).unwrap();
+    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: None, force: false, report: None }).unwrap();
     assert_eq!(rep.summary.status, Status::Ok);
     assert_eq!(rep.record.len(), 401, "0.2 s at 2 kHz: samples 0 … 400");
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
@@ -282,7 +282,7 @@ fn a_short_run_writes_csv_summary_and_plots() {
 fn a_diverging_run_writes_its_partial_results() {
     let dir = scratch("diverge");
     let l = load(&[], "[disturbances]\nlink_uncertainty = [{ kind = \"state_norm\", c = -1e9 }, { kind = \"zero\" }]\n").unwrap();
-    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false }).unwrap();
+    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false, report: None }).unwrap();
     assert_eq!(rep.summary.status, Status::Diverged);
     assert!(!rep.record.is_empty() && rep.record.len() < 401);
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
