@@ -15,13 +15,22 @@ use crate::error::PlantError;
 use crate::fjm_model::FjmModel;
 
 /// A multiplicative factor, for every joint or per joint.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Scale {
     /// The same factor for every joint.
     Uniform(f64),
     /// One factor per joint.
     PerJoint(Vec<f64>),
+}
+
+impl<'de> Deserialize<'de> for Scale {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(match fjm_toml::NumberOrList::deserialize(d)? {
+            fjm_toml::NumberOrList::Number(v) => Scale::Uniform(v),
+            fjm_toml::NumberOrList::List(v) => Scale::PerJoint(v),
+        })
+    }
 }
 
 impl Default for Scale {

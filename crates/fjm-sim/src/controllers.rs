@@ -86,28 +86,24 @@ fn overlay(base: &mut toml::Table, over: toml::Table) {
     }
 }
 
-/// Why a table is not a controller of its name.
-enum EntryError {
-    /// A serde message (`unknown field `x`, expected …`).
-    Message(String),
-    /// `kind` names another kind: what was found, what was expected.
-    Kind(String, String),
-}
-
-/// Turns one table into the spec of controller `name`, on top of its preset.
-fn entry(name: &str, preset: &ControllerSpec, mut table: toml::Table) -> Result<ControllerSpec, EntryError> {
+/// Turns one table into the spec of controller `name`, on top of its preset. The errors are
+/// the caller's (typed), so the scenario reader locates them under the table.
+fn entry<E: de::Error>(name: &str, preset: &ControllerSpec, mut table: toml::Table) -> Result<ControllerSpec, E> {
     let kind = preset.name();
     match table.remove("kind") {
         None => {}
         Some(toml::Value::String(k)) if k == kind => {}
         Some(toml::Value::String(k)) => {
-            return Err(EntryError::Kind(k, format!("\"{kind}\" (the kind of `{name}`, implied by the table name `controllers.{name}`)")));
+            let expected = format!("\"{kind}\" (the kind of `{name}`, implied by the table name `controllers.{name}`)");
+            return Err(de::Error::invalid_value(Unexpected::Str(&k), &expected.as_str()));
         }
-        Some(other) => return Err(EntryError::Message(format!("invalid type: {}, expected the string \"{kind}\"", other.type_str()))),
+        Some(other) => {
+            return Err(de::Error::invalid_type(Unexpected::Other(other.type_str()), &format!("the string \"{kind}\"").as_str()))
+        }
     }
-    let mut merged = toml::Table::try_from(preset).map_err(|e| EntryError::Message(format!("cannot write the preset of `{name}`: {e}")))?;
+    let mut merged = toml::Table::try_from(preset).map_err(|e| de::Error::custom(format!("cannot write the preset of `{name}`: {e}")))?;
     overlay(&mut merged, table);
-    toml::Value::Table(merged).try_into::<ControllerSpec>().map_err(|e| EntryError::Message(e.message().to_string()))
+    ControllerSpec::deserialize(fjm_toml::ValueDeserializer::<E>::new(&toml::Value::Table(merged)))
 }
 
 struct Entry<'a> {
@@ -120,10 +116,7 @@ impl<'de> DeserializeSeed<'de> for Entry<'_> {
 
     fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<ControllerSpec, D::Error> {
         let table = toml::Table::deserialize(d)?;
-        entry(self.name, &self.preset, table).map_err(|e| match e {
-            EntryError::Message(message) => de::Error::custom(message),
-            EntryError::Kind(found, expected) => de::Error::invalid_value(Unexpected::Str(&found), &expected.as_str()),
-        })
+        entry(self.name, &self.preset, table)
     }
 }
 

@@ -8,7 +8,6 @@ use fjm_dynamics::{rnea, Workspace};
 use fjm_plant::{load_drive_file, Channel, DriveHint, FjmModel, PlantError};
 
 use super::error::{invalid, ScenarioError};
-use super::spans::SpanIndex;
 use super::validate::{control_error, len_is};
 use super::{InitialSpec, MotorStart, ReferenceSpec, Scenario};
 use crate::collision::CollisionMonitor;
@@ -66,7 +65,7 @@ impl LoadedScenario {
 
     fn context(&self, mut e: ScenarioError) -> ScenarioError {
         match &self.text {
-            Some(t) => e.set_context(&self.origin, Some((&SpanIndex::new(t), t))),
+            Some(t) => e.set_context(&self.origin, Some(&fjm_toml::KeyIndex::new(t))),
             None => e.set_context(&self.origin, None),
         }
         e

@@ -2,9 +2,7 @@
 
 use std::path::PathBuf;
 
-use fjm_plant::Location;
-
-use super::spans::SpanIndex;
+use fjm_toml::{ErrorKind, KeyIndex, Location};
 
 /// Why a scenario cannot be run. Every variant names the dotted key at fault; `location` is
 /// the key's line and column in the file when known.
@@ -30,14 +28,16 @@ pub enum ScenarioError {
         message: String,
     },
     /// A key the format does not know.
-    #[error("{origin}{}: unknown key `{key}`{}", at(.location), expected_list(.expected))]
+    #[error("{origin}{}: unknown key `{key}`{}{}", at(.location), did_you_mean(.suggestion), expected_list(.expected))]
     UnknownKey {
         /// The file.
         origin: String,
         /// Dotted key.
         key: String,
-        /// The keys allowed there, as serde lists them.
+        /// The keys allowed there (`` `a`, `b` ``).
         expected: Option<String>,
+        /// The allowed key closest to the one found, if close.
+        suggestion: Option<String>,
         /// Where.
         location: Option<Location>,
     },
@@ -82,6 +82,10 @@ fn at(loc: &Option<Location>) -> String {
     loc.map(|l| format!(": {l}")).unwrap_or_default()
 }
 
+fn did_you_mean(s: &Option<String>) -> String {
+    s.as_ref().map(|s| format!(", did you mean `{s}`?")).unwrap_or_default()
+}
+
 fn expected_list(e: &Option<String>) -> String {
     e.as_ref().map(|e| format!(" (expected {e})")).unwrap_or_default()
 }
@@ -122,7 +126,7 @@ impl ScenarioError {
         self
     }
 
-    pub(super) fn set_context(&mut self, new_origin: &str, spans: Option<(&SpanIndex, &str)>) {
+    pub(super) fn set_context(&mut self, new_origin: &str, keys: Option<&KeyIndex>) {
         let key = self.key().to_string();
         match self {
             ScenarioError::UnknownKey { origin, location, .. }
@@ -131,8 +135,8 @@ impl ScenarioError {
             | ScenarioError::Invalid { origin, location, .. } => {
                 *origin = new_origin.to_string();
                 if location.is_none() {
-                    if let Some((idx, text)) = spans {
-                        *location = idx.nearest(&key).map(|o| SpanIndex::location(text, o));
+                    if let Some(keys) = keys {
+                        *location = keys.location_of(&key);
                     }
                 }
             }
@@ -147,47 +151,30 @@ pub(super) fn invalid(key: impl Into<String>, message: impl Into<String>) -> Sce
     ScenarioError::Invalid { origin: String::new(), key: key.into(), message: message.into(), location: None }
 }
 
-/// Turns a serde error from the TOML deserializer into a [`ScenarioError`] naming the key.
-pub(super) fn from_toml_error(e: &toml::de::Error, origin: &str, text: Option<&str>) -> ScenarioError {
-    let message = e.message().to_string();
-    let (key, location) = match text {
-        Some(text) => {
-            let idx = SpanIndex::new(text);
-            let found = idx.locate(&message, e.span());
-            (found.path, found.offset.map(|o| SpanIndex::location(text, o)))
+impl ScenarioError {
+    /// The error of the strict TOML reader, in the scenario's terms.
+    pub(super) fn from_toml(e: fjm_toml::Error, origin: &str) -> ScenarioError {
+        let origin = origin.to_string();
+        let (key, location) = (e.path.clone(), e.location);
+        match e.kind {
+            ErrorKind::Syntax(s) => {
+                let message = match &s.near {
+                    Some(n) => format!("{}: `{n}`", s.message),
+                    None => s.message.clone(),
+                };
+                ScenarioError::Syntax { origin, location: s.location, message }
+            }
+            ErrorKind::UnknownKey { ref expected, ref suggestion, .. } => {
+                let expected = (!expected.is_empty()).then(|| e.kind.expected_keys().unwrap_or_default());
+                ScenarioError::UnknownKey { origin, key, expected, suggestion: suggestion.clone(), location }
+            }
+            ErrorKind::MissingKey { .. } => ScenarioError::MissingKey { origin, key, location },
+            ErrorKind::WrongType { .. }
+            | ErrorKind::InvalidValue { .. }
+            | ErrorKind::InvalidLength { .. }
+            | ErrorKind::UnknownVariant { .. }
+            | ErrorKind::NumberOutOfRange { .. } => ScenarioError::WrongType { origin, key, message: e.kind.to_string(), location },
+            _ => ScenarioError::Invalid { origin, key, message: e.kind.to_string(), location },
         }
-        None => (String::new(), None),
-    };
-    let origin = origin.to_string();
-    if let Some(rest) = message.strip_prefix("unknown field `") {
-        let expected = rest
-            .split_once(", expected ")
-            .map(|(_, e)| e.to_string())
-            .or_else(|| rest.contains("there are no fields").then(|| "no keys here".to_string()));
-        return ScenarioError::UnknownKey { origin, key, expected, location };
     }
-    if message.starts_with("missing field `") {
-        return ScenarioError::MissingKey { origin, key, location };
-    }
-    if let Some(rest) = message.strip_prefix("invalid type: ") {
-        let msg = match rest.split_once(", expected ") {
-            Some((found, exp)) => format!("wrong type: expected {exp}, got {found}"),
-            None => format!("wrong type: {rest}"),
-        };
-        return ScenarioError::WrongType { origin, key, message: msg, location };
-    }
-    if message.starts_with("unknown variant")
-        || message.starts_with("invalid value")
-        || message.starts_with("data did not match")
-        || message.starts_with("invalid length")
-    {
-        let msg =
-            if message.starts_with("data did not match any variant of untagged enum PerJoint") || message.contains("untagged enum Scale") {
-                "wrong type: expected a number or an array of numbers (one per joint)".to_string()
-            } else {
-                message.clone()
-            };
-        return ScenarioError::WrongType { origin, key, message: msg, location };
-    }
-    ScenarioError::Invalid { origin, key, message, location }
 }

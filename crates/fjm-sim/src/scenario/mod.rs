@@ -31,7 +31,6 @@
 mod build;
 mod error;
 mod sections;
-mod spans;
 mod validate;
 
 #[cfg(test)]
@@ -49,9 +48,7 @@ pub use sections::{
 
 use crate::collision::CollisionSpec;
 use crate::controllers::ControllerTables;
-use error::{from_toml_error, invalid};
-use fjm_plant::Location;
-use spans::SpanIndex;
+use error::invalid;
 
 /// One closed-loop run, as written in a scenario file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -102,13 +99,9 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] naming the key, with its line and column.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-        if let Err(e) = toml::de::DeTable::parse(text) {
-            let location = e.span().map(|s| Location::from_offset(text, s.start));
-            return Err(ScenarioError::Syntax { origin: origin.to_string(), location, message: e.message().to_string() });
-        }
-        let sc: Scenario = toml::from_str(text).map_err(|e| from_toml_error(&e, origin, Some(text)))?;
+        let sc: Scenario = fjm_toml::from_str(text).map_err(|e| ScenarioError::from_toml(e, origin))?;
         sc.validate().map_err(|mut e| {
-            e.set_context(origin, Some((&SpanIndex::new(text), text)));
+            e.set_context(origin, Some(&fjm_toml::KeyIndex::new(text)));
             e
         })?;
         Ok(sc)

@@ -26,13 +26,22 @@ pub struct RobotFiles {
 }
 
 /// One value for every joint, or one per joint.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum PerJoint {
     /// The same for every joint.
     Uniform(f64),
     /// One per joint.
     List(Vec<f64>),
+}
+
+impl<'de> Deserialize<'de> for PerJoint {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(match fjm_toml::NumberOrList::deserialize(d)? {
+            fjm_toml::NumberOrList::Number(v) => PerJoint::Uniform(v),
+            fjm_toml::NumberOrList::List(v) => PerJoint::List(v),
+        })
+    }
 }
 
 impl PerJoint {
