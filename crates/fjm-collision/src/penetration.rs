@@ -32,7 +32,7 @@ fn support(pose: &Pose, shape: &SharedShape, n: Vector) -> Vector {
 }
 
 /// `h(n) = h_A(n) + h_B(−n)` for a unit `n`.
-fn overlap(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, n: Vector) -> f64 {
+pub(crate) fn overlap(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, n: Vector) -> f64 {
     n.dot(support(p1, s1, n)) - n.dot(support(p2, s2, -n))
 }
 
@@ -57,6 +57,12 @@ impl Best {
 /// The signed distance `−min_n h(n)` (module docs): negative when the shapes interpenetrate.
 /// Does not allocate.
 pub fn support_signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 {
+    support_signed_distance_from(p1, s1, p2, s2, None)
+}
+
+/// [`support_signed_distance`] with one more candidate direction `hint` (unit, from shape 1
+/// towards shape 2; e.g. the normal of an answer of parry's that did not hold up).
+pub fn support_signed_distance_from(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, hint: Option<Vector>) -> f64 {
     let mut best = Best([(f64::INFINITY, Vector::X); 8]);
     let mut try_dir = |n: Vector| {
         for m in [n, -n] {
@@ -76,6 +82,9 @@ pub fn support_signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &Shar
                 }
             }
         }
+    }
+    if let Some(n) = hint.filter(|n| n.is_finite() && n.length() > 1e-12) {
+        try_dir(n.normalize());
     }
     let centre = p2.translation - p1.translation;
     if centre.length() > 1e-12 {

@@ -172,22 +172,39 @@ pub fn signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape)
     if d > 0.0 {
         return d;
     }
-    match query::contact(p1, s1.as_ref(), p2, s2.as_ref(), 0.0).expect("parry supports contact between these convex shapes") {
-        Some(c) => c.dist.min(0.0),
-        // parry's EPA failed (it does on some deep box–box and hull overlaps): never a silent 0,
-        // the support-function signed distance instead (penetration.rs).
-        None => {
-            // First parry again on the pair turned by 1e-9 rad (EPA fails on degenerate
-            // configurations; the depth moves by ~1e-9 × the shape size), then the search.
-            for axis in [Vector::X, Vector::Y, Vector::Z] {
-                let turned = Pose::from_rotation(Rotation::from_scaled_axis(axis * 1e-9)) * *p2;
-                if let Ok(Some(c)) = query::contact(p1, s1.as_ref(), &turned, s2.as_ref(), 0.0) {
-                    return c.dist.min(0.0);
-                }
+    let contact = query::contact(p1, s1.as_ref(), p2, s2.as_ref(), 0.0).expect("parry supports contact between these convex shapes");
+    if let Some(c) = contact.filter(|c| holds(p1, s1, p2, s2, c)) {
+        return c.dist.min(0.0);
+    }
+    // parry's EPA failed (it does on some deep box–box and hull overlaps) or gave a depth its
+    // own normal does not realise (concentric shapes, cylinders against hulls): never a
+    // silent 0 or a wrong depth. First parry again on the pair turned by 1e-9 rad (EPA fails
+    // on degenerate configurations; the depth moves by ~1e-9 × the shape size), then the
+    // support-function signed distance (penetration.rs), started also from parry's normal.
+    for axis in [Vector::X, Vector::Y, Vector::Z] {
+        let turned = Pose::from_rotation(Rotation::from_scaled_axis(axis * 1e-9)) * *p2;
+        if let Ok(Some(c)) = query::contact(p1, s1.as_ref(), &turned, s2.as_ref(), 0.0) {
+            if holds(p1, s1, &turned, s2, &c) {
+                return c.dist.min(0.0);
             }
-            penetration::support_signed_distance(p1, s1, p2, s2).min(0.0)
         }
     }
+    penetration::support_signed_distance_from(p1, s1, p2, s2, contact.map(|c| c.normal1)).min(0.0)
+}
+
+/// Whether parry's contact is self-consistent: translating shape 2 by its depth along its
+/// normal separates the pair, i.e. the support-function overlap along `normal1` equals the
+/// reported depth (within 1e-9 m and 1e-9 of the shapes' size). A converged EPA answer
+/// satisfies this; the wrong ones seen (depth 0 for concentric shapes, a too-small depth for
+/// cylinders against hulls) do not.
+fn holds(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, c: &query::Contact) -> bool {
+    let n = c.normal1;
+    if !(n.is_finite() && (n.length() - 1.0).abs() < 1e-6) {
+        return false;
+    }
+    let h = penetration::overlap(p1, s1, p2, s2, n);
+    let size = s1.compute_local_bounding_sphere().radius + s2.compute_local_bounding_sphere().radius;
+    (h + c.dist).abs() <= 1e-9 * (1.0 + size)
 }
 
 /// Signed distance of a convex shape to a half-space: `n·(s(−n) − p0)` with `s(−n)` the
