@@ -254,6 +254,48 @@ def configurations(ka, kb, rng):
     return out
 
 
+# Vendor meshes (tests/fixtures/meshes, read by coal through assimp): their convex hull at
+# rpy (0.1, -0.2, 0.3) against a ball of radius 0.02 at probe positions around it.
+MESHES = [
+    ("tiago_description/meshes/arm/arm_4_collision.dae", (1.0, 1.0, 1.0), 0.08),
+    ("tiago_description/meshes/arm/arm_4_collision.stl", (1.0, 1.0, 1.0), 0.08),
+    ("quadruped_description/urdf/cube.obj", (0.2, 0.4, 0.05), 0.15),
+    ("quadruped_description/urdf/sphere.obj", (0.025, 0.025, 0.025), 0.03),
+]
+MESH_RPY = (0.1, -0.2, 0.3)
+BALL = 0.02
+
+
+def probes(r):
+    """Ball positions around a shape of size ~r: far, near, in contact, at the centre."""
+    out = []
+    for s in (3.0, 1.5, 1.1, 0.9, 0.6, 0.3, 0.0):
+        for d in ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0), (0.577, 0.577, -0.577)):
+            out.append([s * r * d[0], s * r * d[1], s * r * d[2]])
+    return out
+
+
+def mesh_cases():
+    loader = coal.MeshLoader()
+    out = []
+    for rel, scale, size in MESHES:
+        bvh = loader.load(os.path.join(REPO, "tests", "fixtures", "meshes", rel), np.asarray(scale, dtype=float))
+        pts = coal.StdVec_Vec3s()
+        for i in range(bvh.num_vertices):
+            pts.append(np.asarray(bvh.vertices(i), dtype=float))
+        hull = coal.Convex.convexHull(pts, False, None)
+        tm = coal.Transform3s(pin.rpy.rpyToMatrix(*MESH_RPY), np.zeros(3))
+        dists = []
+        for p in probes(size):
+            req = coal.DistanceRequest()
+            req.gjk_tolerance = 1e-12
+            req.epa_tolerance = 1e-12
+            res = coal.DistanceResult()
+            dists.append(float(coal.distance(hull, tm, coal.Sphere(BALL), coal.Transform3s(np.eye(3), np.asarray(p)), req, res)))
+        out.append({"file": rel, "scale": list(scale), "vertices": bvh.num_vertices, "probes": probes(size), "coal": dists})
+    return out
+
+
 def main():
     os.makedirs(OUT_DIR, exist_ok=True)
     write_octahedron_stl(os.path.join(OUT_DIR, OCTA_FILE))
@@ -287,6 +329,9 @@ def main():
         "convention": "signed distance [m]: distance when apart, minus the penetration depth when interpenetrating; "
                       "shapes as URDF <collision> geometry (cylinder axis z), origins xyz [m] / rpy [rad] in the world",
         "cases": cases,
+        "mesh_rpy": list(MESH_RPY),
+        "ball_radius": BALL,
+        "meshes": mesh_cases(),
     }
     with open(os.path.join(OUT_DIR, "signed_distance.json"), "w") as fh:
         json.dump(fx, fh, indent=1)

@@ -1,4 +1,8 @@
-//! STL meshes (binary and ASCII) to the convex hull of their vertices.
+//! Collision meshes to the convex hull of their vertices: STL (binary and ASCII, read here in
+//! f64), COLLADA (`.dae`) and Wavefront OBJ (read by the `mesh-loader` crate: every mesh of
+//! the file, with the COLLADA `<unit meter>` applied, vertices in f32 as that
+//! crate stores them, a relative rounding of ~6e-8). The format is chosen by the file
+//! extension, case-insensitively; the URDF `scale` is applied to the vertices.
 
 use std::path::{Path, PathBuf};
 
@@ -49,13 +53,29 @@ pub(crate) fn load_convex(
         });
     };
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    if ext != "stl" {
-        return Err(format!("at {} is not STL (only STL meshes are read)", path.display()));
-    }
+    let format = match ext.as_str() {
+        "stl" => "STL",
+        "dae" => "COLLADA",
+        "obj" => "OBJ",
+        _ => return Err(format!("at {} is not a mesh format fjm reads (STL, COLLADA .dae, OBJ)", path.display())),
+    };
     let bytes = std::fs::read(path).map_err(|e| format!("cannot be read at {}: {e}", path.display()))?;
-    let pts = read_stl(&bytes).map_err(|e| format!("at {} is not a valid STL file: {e}", path.display()))?;
+    let pts = read_vertices(&bytes, &ext, path).map_err(|e| format!("at {} is not a valid {format} file: {e}", path.display()))?;
     let pts: Vec<Vector> = pts.iter().map(|p| Vector::new(p[0] * scale[0], p[1] * scale[1], p[2] * scale[2])).collect();
     SharedShape::convex_hull(&pts).ok_or_else(|| format!("at {} has a degenerate convex hull", path.display()))
+}
+
+/// The vertices of a mesh file of format `ext` (`stl`, `dae` or `obj`, lower case).
+pub(crate) fn read_vertices(bytes: &[u8], ext: &str, path: &Path) -> Result<Vec<[f64; 3]>, String> {
+    let scene = match ext {
+        "stl" => return read_stl(bytes),
+        "dae" => mesh_loader::collada::from_slice(bytes),
+        // Materials (`mtllib`) are not needed for collision: not read.
+        "obj" => mesh_loader::obj::from_slice::<Vec<u8>, _>(bytes, Some(path), |_| Err(std::io::Error::other("not read"))),
+        _ => return Err(format!("unknown mesh format `{ext}`")),
+    }
+    .map_err(|e| e.to_string())?;
+    finite(scene.meshes.iter().flat_map(|m| m.vertices.iter().map(|v| v.map(f64::from))).collect())
 }
 
 /// The vertices of an STL file (binary, or ASCII starting with `solid`).
@@ -131,6 +151,35 @@ mod tests {
         assert_eq!(p.len(), 6);
         assert_eq!(p[3], [0.0, 0.0, 1.0]);
         assert!(read_stl(b"garbage").is_err());
+    }
+
+    /// COLLADA with `<unit meter>`, and OBJ, give the vertices in metres; broken files are
+    /// errors.
+    #[test]
+    fn collada_and_obj_vertices() {
+        let dae = r##"<?xml version="1.0"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit meter="0.001" name="millimeter"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries><geometry id="g"><mesh>
+    <source id="p"><float_array id="pa" count="12">0 0 0 100 0 0 0 100 0 0 0 100</float_array>
+      <technique_common><accessor source="#pa" count="4" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
+    <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+    <triangles count="4"><input semantic="VERTEX" source="#v" offset="0"/><p>0 2 1 0 1 3 0 3 2 1 2 3</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#g"/></node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>"##;
+        let v = read_vertices(dae.as_bytes(), "dae", Path::new("t.dae")).unwrap();
+        let max = |k: usize| v.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max);
+        let min_z = v.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
+        // 100 mm edges: in metres.
+        assert!((max(0) - 0.1).abs() < 1e-7 && min_z.abs() < 1e-12 && (max(2) - 0.1).abs() < 1e-7, "{v:?}");
+        let obj = "mtllib absent.mtl\nv 0 0 0\nv 0.5 0 0\nv 0 0.5 0\nv 0 0 0.5\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+        let v = read_vertices(obj.as_bytes(), "obj", Path::new("t.obj")).unwrap();
+        assert!(v.len() >= 4, "{v:?}");
+        assert!(v.iter().any(|p| *p == [0.5, 0.0, 0.0]) && v.iter().any(|p| *p == [0.0, 0.0, 0.5]), "{v:?}");
+        assert!(read_vertices(b"<COLLADA", "dae", Path::new("t.dae")).is_err());
+        assert!(read_vertices(b"v 0 0 0\nf 1 2 3\n", "obj", Path::new("t.obj")).is_err());
     }
 
     #[test]

@@ -1,0 +1,48 @@
+//! Configurations where fjm once printed clearance −0.000000 and depth 0 for a pair that
+//! interpenetrates deeply: parry's penetration query (EPA) fails there and returns no contact.
+//! On a primitive copy of the Unitree Z1 (robots/vendor/z1/z1.urdf with its two gripper
+//! meshes removed: cylinders only), coal 3.0.3 through Pinocchio 4.1 gives the depth of the
+//! pair link02–link04 at the configuration as 0.05500000000 m.
+
+use std::path::Path;
+
+use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace};
+
+/// The Z1 URDF without its `<collision>` meshes.
+fn z1_primitive() -> fjm_urdf::Robot {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/vendor/z1/z1.urdf");
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut out = String::new();
+    let mut rest = text.as_str();
+    let mut removed = 0;
+    while let Some(start) = rest.find("<collision>") {
+        let end = start + rest[start..].find("</collision>").unwrap() + "</collision>".len();
+        let element = &rest[start..end];
+        out.push_str(&rest[..start]);
+        if element.contains("<mesh") {
+            removed += 1;
+        } else {
+            out.push_str(element);
+        }
+        rest = &rest[end..];
+    }
+    out.push_str(rest);
+    assert_eq!(removed, 2);
+    fjm_urdf::parse_urdf(&out).unwrap()
+}
+
+#[test]
+fn z1_deep_contact_reports_its_true_depth_not_zero() {
+    let robot = z1_primitive();
+    let cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
+    assert!(cm.warnings().is_empty(), "{:?}", cm.warnings());
+    let mut ws = CollisionWorkspace::new(&robot.model, &cm);
+    let q = [0.975057, 1.7494, -0.0657046, 1.22083, 0.950641, -1.42411, -1.32452];
+    let c = cm.check(&robot.model, &mut ws, &q);
+    let deepest = c.deepest.expect("in contact");
+    assert_eq!(cm.pair_names(deepest.pair), ("link02".into(), "link04".into()));
+    assert!((deepest.depth - 0.055).abs() < 1e-6, "depth {}", deepest.depth);
+    assert!((c.min_clearance + 0.055).abs() < 1e-6, "clearance {}", c.min_clearance);
+    // No contact is reported with a zero depth.
+    assert!(ws.contacts().iter().all(|k| k.depth > 1e-3), "{:?}", ws.contacts());
+}
