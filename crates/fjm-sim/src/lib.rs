@@ -6,9 +6,10 @@
 //! |---|---|
 //! | [`scenario`] | scenario files (TOML, strict): robot, plant perturbation, disturbances, reference, initial state, controller, timing, output |
 //! | [`run`] | the sampled-data loop: controller at its rate with zero-order hold, RK4 plant at a finer fixed step |
-//! | [`metrics`] | RMS/max errors, input, chattering, reaching and settling times, adaptive estimates (design note §5) |
+//! | [`metrics`] | RMS/max errors, input, chattering, reaching and settling times, adaptive estimates  |
 //! | [`output`] | `trajectory.csv`, `summary.json`, atomic writes |
 //! | [`plot`] | PNG and SVG plots with min/max envelopes |
+//! | [`html_report`] | `report.html`: header, metrics, interactive plots and a 3-D replay in one self-contained page |
 //! | [`report`] | one scenario end to end |
 //! | [`controllers`] | the optional `[controllers.<name>]` tables: gains of `fjm compare`'s other controllers |
 //! | [`collision`] | the optional `[collision]` section: self-collision and obstacle checks along a run |
@@ -17,7 +18,7 @@
 //! ```no_run
 //! use fjm_sim::{execute, ExecuteOptions, LoadedScenario};
 //! let sc = LoadedScenario::from_path("scenarios/planar2_tracking.toml")?;
-//! let report = execute(&sc, &ExecuteOptions { out_dir: "out/planar2_tracking".into(), plots: Some(false), force: false })?;
+//! let report = execute(&sc, &ExecuteOptions { out_dir: "out/planar2_tracking".into(), plots: Some(false), force: false, report: None })?;
 //! println!("link RMS after the transient: {:?}", report.summary.metrics.link_error.rms_after_transient);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -28,6 +29,7 @@
 
 pub mod collision;
 pub mod controllers;
+pub mod html_report;
 pub mod metrics;
 pub mod output;
 pub mod plot;
@@ -35,16 +37,17 @@ pub mod precheck;
 pub mod report;
 pub mod run;
 pub mod scenario;
-mod spans;
 pub mod sweep;
 
 pub use controllers::{ControllerTables, CONTROLLER_NAMES};
-pub use metrics::{compute as compute_metrics, ErrorStats, Estimate, Metrics, MetricsOptions, Reaching};
+pub use metrics::{compute as compute_metrics, Column, ErrorStats, Estimate, Metrics, MetricsOptions, Reaching};
 pub use precheck::{check_simulation, precheck, reference_configurations, Precheck};
-pub use report::{evaluate, evaluate_with_collision, execute, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary};
+pub use report::{
+    evaluate, evaluate_metrics, evaluate_with_collision, execute, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary,
+};
 pub use run::{Clock, Divergence, Record, RunResult, Simulation};
 pub use scenario::{
     InitialSpec, LoadedScenario, MetricsSpec, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Scenario,
     ScenarioError, Timing,
 };
-pub use sweep::{Shard, SweepMode, SweepParam, SweepPlan};
+pub use sweep::{Shard, SweepError, SweepMode, SweepParam, SweepPlan};
