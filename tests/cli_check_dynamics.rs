@@ -1,44 +1,12 @@
 //! `fjm check` and `fjm dynamics` as a user runs them: exit codes, one-line errors, the
 //! summary, and the dynamics JSON against the 2-link closed form.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
+use fjm_testkit::cli::{assert_bad_input, fjm, scratch_file as scratch, stderr, stdout};
+use fjm_testkit::fixtures::repo_arg;
 use serde_json::Value;
 
-fn fjm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fjm")).args(args).env("RUST_BACKTRACE", "1").output().expect("run fjm")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 fn planar2() -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/planar2/planar2.urdf").display().to_string()
-}
-
-/// A scratch directory for this test binary.
-fn scratch(name: &str, text: &[u8]) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fjm-cli-check-dynamics-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let p = dir.join(name);
-    std::fs::write(&p, text).expect("write temp file");
-    p
-}
-
-/// Exit code 2, exactly one line on stderr containing `needle`, no panic.
-fn assert_bad_input(o: &Output, needle: &str) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
-    assert_eq!(err.lines().count(), 1, "expected one stderr line, got: {err}");
-    assert!(err.contains(needle), "stderr `{err}` does not contain `{needle}`");
-    assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err}");
-    assert!(stdout(o).is_empty(), "nothing on stdout on error: {}", stdout(o));
+    repo_arg("robots/planar2/planar2.urdf")
 }
 
 const GRIPPER: &str = r#"<?xml version="1.0"?>
@@ -112,7 +80,7 @@ fn check_invalid_file_exits_2_with_one_line() {
     let bad = GRIPPER.replace(r#"<child link="finger_b"/>"#, r#"<child link="ghost"/>"#);
     let p = scratch("ghost.urdf", bad.as_bytes());
     let o = fjm(&["check", &p.display().to_string()]);
-    assert_bad_input(&o, "joint `fb` refers to unknown link `ghost`");
+    assert_bad_input(&o, &["joint `fb` refers to unknown link `ghost`"]);
     assert!(stderr(&o).contains("ghost.urdf"), "names the file: {}", stderr(&o));
 }
 
@@ -128,11 +96,11 @@ fn check_hostile_inputs_exit_2_without_panicking() {
     ];
     for (name, text, needle) in cases {
         let p = scratch(name, text);
-        assert_bad_input(&fjm(&["check", &p.display().to_string()]), needle);
+        assert_bad_input(&fjm(&["check", &p.display().to_string()]), &[needle]);
     }
-    assert_bad_input(&fjm(&["check", "/nonexistent/robot.urdf"]), "cannot read `/nonexistent/robot.urdf`");
+    assert_bad_input(&fjm(&["check", "/nonexistent/robot.urdf"]), &["cannot read `/nonexistent/robot.urdf`"]);
     let dir = std::env::temp_dir();
-    assert_bad_input(&fjm(&["check", &dir.display().to_string()]), "cannot read");
+    assert_bad_input(&fjm(&["check", &dir.display().to_string()]), &["cannot read"]);
 }
 
 fn dynamics_json(args: &[&str]) -> Value {
@@ -214,17 +182,17 @@ fn dynamics_defaults_v_and_a_to_zero_and_omits_aba() {
 #[test]
 fn dynamics_wrong_vector_length_exits_2() {
     let p = planar2();
-    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1", "--json"]), "--q: expected 2 values");
-    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,0.2", "--v", "1,2,3"]), "--v: expected 2 values");
-    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,0.2", "--tau", "1"]), "--tau: expected 2 values");
-    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,zero"]), "--q: `zero` is not a number");
-    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,inf"]), "--q: values must be finite");
+    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1", "--json"]), &["--q: expected 2 values"]);
+    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,0.2", "--v", "1,2,3"]), &["--v: expected 2 values"]);
+    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,0.2", "--tau", "1"]), &["--tau: expected 2 values"]);
+    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,zero"]), &["--q: `zero` is not a number"]);
+    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,inf"]), &["--q: values must be finite"]);
 }
 
 #[test]
 fn dynamics_bad_robot_exits_2() {
     let p = scratch("dyn-bad.urdf", b"<robot name=\"x\"><link name=\"a\"/><link name=\"a\"/></robot>");
-    assert_bad_input(&fjm(&["dynamics", &p.display().to_string(), "--q", ""]), "duplicate link name `a`");
+    assert_bad_input(&fjm(&["dynamics", &p.display().to_string(), "--q", ""]), &["duplicate link name `a`"]);
 }
 
 #[test]

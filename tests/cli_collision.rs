@@ -1,15 +1,11 @@
 //! `fjm check ROBOT.urdf --q Q`: clearance and contacts at a configuration;
 //! `--inertia-from-geometry DENSITY`.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn fjm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fjm")).args(args).output().expect("run fjm")
-}
+use fjm_testkit::cli::{arg, fjm};
+use fjm_testkit::fixtures::robot_urdf;
 
 fn robot(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("robots/{name}/{name}.urdf")).display().to_string()
+    arg(&robot_urdf(name))
 }
 
 #[test]
@@ -71,35 +67,10 @@ fn inertia_from_geometry_is_opt_in_and_reported() {
 fn run_prints_the_collision_lines_of_a_scenario_with_the_section() {
     let dir = std::env::temp_dir().join(format!("fjm-cli-collision-run-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let robots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("robots/planar2");
     let sc = dir.join("swing.toml");
-    std::fs::write(
-        &sc,
-        format!(
-            r#"name = "swing"
-[robot]
-urdf = "{}"
-drives = "{}"
-[reference]
-kind = "consistent"
-trajectory = {{ kind = "signals", joints = [{{ kind = "sine", amplitude = -0.8, omega = 1.0 }}, {{ kind = "constant", value = 0.0 }}] }}
-[controller]
-kind = "rafsmc"
-[timing]
-duration = 1.0
-control_rate = 2000.0
-plant_step = 1e-4
-[output]
-plots = false
-[collision]
-stop_at_first_contact = true
-obstacles = [{{ kind = "box", name = "floor", size = [2.0, 2.0, 0.2], xyz = [0.0, 0.0, -0.6] }}]
-"#,
-            robots.join("planar2.urdf").display(),
-            robots.join("planar2.drives.toml").display()
-        ),
-    )
-    .unwrap();
+    let section = "[collision]\nstop_at_first_contact = true\n\
+                   obstacles = [{ kind = \"box\", name = \"floor\", size = [2.0, 2.0, 0.2], xyz = [0.0, 0.0, -0.6] }]\n";
+    std::fs::write(&sc, fjm_testkit::scenario::planar2_swing(section)).unwrap();
     let out = dir.join("out");
     let o = fjm(&["run", &sc.display().to_string(), "--out", &out.display().to_string()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

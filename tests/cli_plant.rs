@@ -1,24 +1,8 @@
 //! `fjm plant` and `fjm analyze`: JSON contracts, values against the library, bad input exits 2.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
+use fjm_testkit::cli::{assert_bad_input, fjm};
+use fjm_testkit::fixtures::repo_arg as repo;
 use serde_json::Value;
-
-fn repo(p: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p).to_string_lossy().into_owned()
-}
-
-fn fjm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fjm")).args(args).output().unwrap()
-}
-
-fn one_line_error(out: &Output) -> String {
-    assert_eq!(out.status.code(), Some(2), "stdout {}", String::from_utf8_lossy(&out.stdout));
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert_eq!(err.trim_end().lines().count(), 1, "one line on stderr: {err}");
-    err
-}
 
 #[test]
 fn plant_json_matches_the_library() {
@@ -48,19 +32,19 @@ fn plant_json_matches_the_library() {
 #[test]
 fn plant_bad_input_exits_2() {
     let (urdf, drives) = (repo("robots/planar2/planar2.urdf"), repo("robots/planar2/planar2.drives.toml"));
-    let e = one_line_error(&fjm(&["plant", &urdf, "--drives", &drives, "--x", "0,0,0", "--u", "0,0", "--json"]));
+    let e = assert_bad_input(&fjm(&["plant", &urdf, "--drives", &drives, "--x", "0,0,0", "--u", "0,0", "--json"]), &[]);
     assert!(e.contains("--x") && e.contains("8"), "{e}");
-    let e = one_line_error(&fjm(&["plant", &urdf, "--drives", &drives, "--x", "0,0,0,0,0,0,0,0", "--u", "0", "--json"]));
+    let e = assert_bad_input(&fjm(&["plant", &urdf, "--drives", &drives, "--x", "0,0,0,0,0,0,0,0", "--u", "0", "--json"]), &[]);
     assert!(e.contains("--u"), "{e}");
-    let e = one_line_error(&fjm(&["plant", &urdf, "--drives", &drives, "--x", "0,0,,0,0,0,0,0", "--u", "0,0"]));
+    let e = assert_bad_input(&fjm(&["plant", &urdf, "--drives", &drives, "--x", "0,0,,0,0,0,0,0", "--u", "0,0"]), &[]);
     assert!(e.contains("empty"), "{e}");
     let dir = std::env::temp_dir().join(format!("fjm_cli_plant_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.drives.toml");
     std::fs::write(&bad, "[defaults]\nrotor_inertia = 2e-5\ngear_ratio = -3.0\nstiffness = 2000.0\nmotor_damping = 0.0\n").unwrap();
-    let e = one_line_error(&fjm(&["plant", &urdf, "--drives", bad.to_str().unwrap(), "--x", "0,0,0,0,0,0,0,0", "--u", "0,0"]));
+    let e = assert_bad_input(&fjm(&["plant", &urdf, "--drives", bad.to_str().unwrap(), "--x", "0,0,0,0,0,0,0,0", "--u", "0,0"]), &[]);
     assert!(e.contains("gear_ratio") && e.contains("-3"), "{e}");
-    let e = one_line_error(&fjm(&["check", &urdf, "--drives", bad.to_str().unwrap()]));
+    let e = assert_bad_input(&fjm(&["check", &urdf, "--drives", bad.to_str().unwrap()]), &[]);
     assert!(e.contains("gear_ratio"), "{e}");
 }
 
@@ -110,7 +94,7 @@ fn analyze_surface_reports_a_stable_design() {
         "--kappa",
         "-1",
     ]);
-    let e = one_line_error(&bad);
+    let e = assert_bad_input(&bad, &[]);
     assert!(e.contains("kappa"), "{e}");
 }
 

@@ -2,32 +2,8 @@
 //! `fjm check --drives`, drive-file groups, the placeholder gear-ratio warning on stderr, and
 //! the opt-in `--repair-inertia` / `[robot] repair_inertia`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn fjm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fjm")).args(args).env("RUST_BACKTRACE", "1").output().expect("run fjm")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn scratch(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fjm-cli-robot-loading-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let p = dir.join(name);
-    std::fs::write(&p, text).expect("write temp file");
-    p
-}
-
-fn s(p: &Path) -> String {
-    p.display().to_string()
-}
+use fjm_testkit::cli::{arg as s, fjm, scratch_file as scratch, stderr, stdout};
+use fjm_testkit::fixtures::example_robot_data_file;
 
 /// A 2-link arm; `bad` gives `arm` an inertia that violates the triangle inequality; the
 /// elbow's transmission has the placeholder reduction 1.
@@ -169,21 +145,11 @@ plots = false
     assert!(summary.contains("\"repair_inertia\": true"), "the scenario echo keeps the key");
 }
 
-/// The Allegro hand of example-robot-data (physically impossible inertias): refused by
+/// The Allegro hand of example-robot-data (committed subset; physically impossible inertias): refused by
 /// `fjm check`, loaded with `--repair-inertia`, every repaired link named on stderr.
 #[test]
 fn allegro_hand_with_and_without_repair() {
-    let out = Command::new("python3").args(["-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).output();
-    let dir = out
-        .ok()
-        .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()).join("cmeel.prefix/share/example-robot-data/robots"))
-        .filter(|d| d.is_dir());
-    let Some(dir) = std::env::var_os("FJM_EXAMPLE_ROBOT_DATA").map(PathBuf::from).filter(|d| d.is_dir()).or(dir) else {
-        assert!(std::env::var_os("CI").is_none(), "example-robot-data not found");
-        eprintln!("skipping: example-robot-data not found");
-        return;
-    };
-    let hand = s(&dir.join("allegro_hand_description/urdf/allegro_right_hand.urdf"));
+    let hand = s(&example_robot_data_file("allegro_hand_description/urdf/allegro_right_hand.urdf"));
     let o = fjm(&["check", &hand]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("triangle inequality"), "{}", stderr(&o));

@@ -2,77 +2,15 @@
 //! errors naming the key, sharded sweeps, diverging runs, the embedded default.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
+use fjm_testkit::cli::{assert_bad_input, fjm_in, scratch, stderr, stdout};
+use fjm_testkit::scenario::write_short_planar2;
 use serde_json::Value;
 
-fn fjm_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fjm")).args(args).current_dir(dir).env("RUST_BACKTRACE", "1").output().expect("run fjm")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fjm-cli-run-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
-
-/// A short planar2 scenario (0.2 s at 2 kHz) with absolute robot paths, edited by `replace`
-/// and `extra`, written to `dir/name`.
+/// fjm-testkit's short planar2 scenario (0.2 s at 2 kHz, absolute robot paths), edited by
+/// `replace` and `extra`, written to `dir/name`.
 fn scenario(dir: &Path, name: &str, replace: &[(&str, &str)], extra: &str) -> PathBuf {
-    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/planar2");
-    let mut s = format!(
-        r#"name = "short"
-[robot]
-urdf = "{u}"
-drives = "{d}"
-[reference]
-kind = "consistent"
-trajectory = {{ kind = "signals", joints = [{{ kind = "sine", amplitude = 0.5, omega = 1.0 }}, {{ kind = "sine", amplitude = 0.4, omega = 1.3, phase = 0.5 }}] }}
-[initial]
-offset = [0.05, 0.05]
-[controller]
-kind = "rafsmc"
-[timing]
-duration = 0.2
-control_rate = 2000.0
-plant_step = 5e-4
-[output]
-decimate = 4
-plots = false
-transient = 0.1
-"#,
-        u = robots.join("planar2.urdf").display(),
-        d = robots.join("planar2.drives.toml").display()
-    );
-    for (a, b) in replace {
-        assert!(s.contains(a), "no `{a}` in the test scenario");
-        s = s.replacen(a, b, 1);
-    }
-    s.push_str(extra);
-    let p = dir.join(name);
-    std::fs::write(&p, s).unwrap();
-    p
-}
-
-/// Exit 2, exactly one stderr line containing every needle, no panic.
-fn assert_bad_input(o: &Output, needles: &[&str]) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
-    assert_eq!(err.lines().count(), 1, "one stderr line expected: {err}");
-    for n in needles {
-        assert!(err.contains(n), "stderr `{err}` does not contain `{n}`");
-    }
-    assert!(!err.contains("panicked"), "{err}");
+    write_short_planar2(dir, name, replace, extra)
 }
 
 fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {

@@ -1,31 +1,14 @@
 //! fjm against Pinocchio 4.1 (an independent implementation): D, C, C q̇, g, C q̇ + g, RNEA,
 //! ABA and kinetic energy at seeded random states, for every shipped robot and several
-//! vendor URDFs of example-robot-data. Fixtures: tests/fixtures/pinocchio/*.json, made by
+//! vendor URDFs of example-robot-data (committed under tests/fixtures/example-robot-data). Fixtures: tests/fixtures/pinocchio/*.json, made by
 //! scripts/pinocchio_fixtures.py. Tolerance: 1e-9 relative to the size of each quantity.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use fjm::dynamics::{aba, bias, coriolis_matrix, crba, gravity, kinetic_energy, rnea, Workspace};
+use fjm_testkit::fixtures::{example_robot_data_file, repo, repo_file};
 use nalgebra::{DMatrix, DVector};
 use serde_json::Value;
-
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// example-robot-data's `robots/` directory: `FJM_EXAMPLE_ROBOT_DATA`, or asked from pip.
-fn example_robot_data() -> Option<PathBuf> {
-    if let Ok(p) = std::env::var("FJM_EXAMPLE_ROBOT_DATA") {
-        return Some(PathBuf::from(p));
-    }
-    let out = Command::new("python3")
-        .args(["-c", "import sysconfig,os;print(os.path.join(sysconfig.get_paths()['purelib'],'cmeel.prefix','share','example-robot-data','robots'))"])
-        .output()
-        .ok()?;
-    let p = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
-    p.is_dir().then_some(p)
-}
 
 fn vec(v: &Value) -> Vec<f64> {
     v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
@@ -51,17 +34,10 @@ fn check_fixture(path: &Path) -> usize {
     let fx: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let name = fx["robot"].as_str().unwrap().to_string();
     let urdf = fx["urdf"].as_str().unwrap();
-    let urdf_path = if let Some(rest) = urdf.strip_prefix("example-robot-data/robots/") {
-        match example_robot_data() {
-            Some(d) => d.join(rest),
-            None if std::env::var_os("CI").is_some() => panic!("example-robot-data not found (pip install example-robot-data)"),
-            None => {
-                eprintln!("skipping {name}: example-robot-data not installed");
-                return 0;
-            }
-        }
-    } else {
-        repo().join(urdf)
+    // Vendor files from the committed example-robot-data subset (tests/fixtures/example-robot-data).
+    let urdf_path = match urdf.strip_prefix("example-robot-data/robots/") {
+        Some(rest) => example_robot_data_file(rest),
+        None => repo_file(urdf),
     };
     let robot = fjm::urdf::load_urdf(&urdf_path).unwrap_or_else(|e| panic!("{name}: {e}"));
     let model = &robot.model;

@@ -1,41 +1,14 @@
-//! Real STL collision meshes: the UR5 of the PyPI package `example-robot-data`, whose
-//! `<collision>` meshes are `package://example-robot-data/robots/ur_description/...stl`.
-//! Found as in `fjm-urdf`'s vendor tests (`FJM_EXAMPLE_ROBOT_DATA`, else `python3`); a test
-//! failure under `CI` when missing, a skip message otherwise.
-
-use std::path::PathBuf;
-use std::process::Command;
+//! Real STL collision meshes: the UR5 of example-robot-data, whose `<collision>` meshes are
+//! `package://example-robot-data/robots/ur_description/...stl`, from the committed subset in
+//! `tests/fixtures/example-robot-data/` (a missing file fails the test).
 
 use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace};
-
-/// `.../share` (the directory that holds the `example-robot-data` package).
-fn share_dir() -> Option<PathBuf> {
-    let d = match std::env::var("FJM_EXAMPLE_ROBOT_DATA") {
-        Ok(d) => PathBuf::from(d),
-        Err(_) => {
-            let out = Command::new("python3").args(["-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).output().ok()?;
-            PathBuf::from(String::from_utf8(out.stdout).ok()?.trim()).join("cmeel.prefix/share")
-        }
-    };
-    let found = d
-        .ancestors()
-        .chain([d.join("share").as_path()])
-        .map(PathBuf::from)
-        .find(|p| p.join("example-robot-data/robots/ur_description").is_dir());
-    if found.is_none() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "example-robot-data not found: `pip install example-robot-data` or set FJM_EXAMPLE_ROBOT_DATA"
-        );
-        eprintln!("skipping: example-robot-data not found");
-    }
-    found
-}
+use fjm_testkit::fixtures::{example_robot_data_file, vendor_share};
 
 #[test]
 fn ur5_stl_meshes_resolve_from_package_urls_and_warn_without_a_search_path() {
-    let Some(share) = share_dir() else { return };
-    let robot = fjm_urdf::load_urdf(&share.join("example-robot-data/robots/ur_description/urdf/ur5_robot.urdf")).unwrap();
+    let share = vendor_share();
+    let robot = fjm_urdf::load_urdf(&example_robot_data_file("ur_description/urdf/ur5_robot.urdf")).unwrap();
     let meshes = robot.collisions.iter().filter(|c| matches!(c.geometry, fjm_urdf::CollisionGeometry::Mesh { .. })).count();
     assert!(meshes >= 7, "{meshes}");
     // Without a search path, every package:// mesh is a warning naming its link.

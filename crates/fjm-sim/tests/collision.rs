@@ -10,27 +10,7 @@ use fjm_sim::{evaluate_with_collision, execute, ExecuteOptions, LoadedScenario, 
 /// planar2 started on the reference q1_d = −A sin(ω t), q2_d = 0 (arm straight), a 0.2 m
 /// thick box whose top face is at z = −0.5; `collision` is the section's body.
 fn scenario(collision: &str) -> String {
-    let robots = repo().join("robots/planar2");
-    format!(
-        r#"name = "swing"
-[robot]
-urdf = "{u}"
-drives = "{d}"
-[reference]
-kind = "consistent"
-trajectory = {{ kind = "signals", joints = [{{ kind = "sine", amplitude = -0.8, omega = 1.0 }}, {{ kind = "constant", value = 0.0 }}] }}
-[controller]
-kind = "rafsmc"
-[timing]
-duration = 1.0
-control_rate = 2000.0
-plant_step = 1e-4
-[output]
-plots = false
-{collision}"#,
-        u = robots.join("planar2.urdf").display(),
-        d = robots.join("planar2.drives.toml").display()
-    )
+    fjm_testkit::scenario::planar2_swing(collision)
 }
 
 const FLOOR: &str = r#"[collision]

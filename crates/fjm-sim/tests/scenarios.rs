@@ -8,39 +8,11 @@ use fjm_sim::output::written_indices;
 use fjm_sim::sweep::{header, run_points, to_csv};
 use fjm_sim::{execute, ExecuteOptions, LoadedScenario, ScenarioError, Shard, Status, SweepMode, SweepParam, SweepPlan};
 
-/// A short planar2 scenario with absolute robot paths; `extra` is appended, `replace` applied.
+/// fjm-testkit's short planar2 scenario, decimated by 7; `replace` applied, `extra` appended.
 fn text(replace: &[(&str, &str)], extra: &str) -> String {
-    let robots = repo().join("robots/planar2");
-    let mut s = format!(
-        r#"name = "short"
-[robot]
-urdf = "{u}"
-drives = "{d}"
-[reference]
-kind = "consistent"
-trajectory = {{ kind = "signals", joints = [{{ kind = "sine", amplitude = 0.5, omega = 1.0 }}, {{ kind = "sine", amplitude = 0.4, omega = 1.3, phase = 0.5 }}] }}
-[initial]
-offset = [0.05, 0.05]
-[controller]
-kind = "rafsmc"
-[timing]
-duration = 0.2
-control_rate = 2000.0
-plant_step = 5e-4
-[output]
-decimate = 7
-plots = false
-transient = 0.1
-"#,
-        u = robots.join("planar2.urdf").display(),
-        d = robots.join("planar2.drives.toml").display()
-    );
-    for (a, b) in replace {
-        assert!(s.contains(a), "test scenario has no `{a}`");
-        s = s.replacen(a, b, 1);
-    }
-    s.push_str(extra);
-    s
+    let mut all = vec![("decimate = 4", "decimate = 7")];
+    all.extend_from_slice(replace);
+    fjm_testkit::scenario::short_planar2(&all, extra)
 }
 
 fn load(replace: &[(&str, &str)], extra: &str) -> Result<LoadedScenario, ScenarioError> {

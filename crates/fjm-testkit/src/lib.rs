@@ -9,6 +9,8 @@
 //! - [`models`] (features `dynamics`, `plant`): planar2 and the rotflex link built in code from
 //!   the numbers of `robots/planar2/README.md` and `robots/rotflex/README.md`, with scaled
 //!   variants; a test of this crate checks them against the shipped URDF and drive files.
+//! - [`checks`] (feature `dynamics`): properties any loaded model must have (D symmetric
+//!   positive definite, RNEA = D a + bias, ABA inverting RNEA).
 //! - [`cli`]: run the `fjm` binary of the package under test, read its output, assert the
 //!   "bad input" contract (exit 2, one line on stderr, no panic); scratch directories.
 //! - [`scenario`]: the short planar2 scenario text the loaders and the CLI are tested with.
@@ -19,6 +21,8 @@
 #![warn(missing_docs)]
 
 pub mod alloc;
+#[cfg(feature = "dynamics")]
+pub mod checks;
 pub mod cli;
 pub mod fixtures;
 #[cfg(feature = "dynamics")]

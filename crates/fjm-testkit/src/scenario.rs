@@ -47,3 +47,30 @@ pub fn write_short_planar2(dir: &Path, name: &str, replace: &[(&str, &str)], ext
     std::fs::write(&p, short_planar2(replace, extra)).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     p
 }
+
+/// planar2 swinging down into an obstacle (the `[collision]` tests): started on the reference
+/// q1_d = −0.8 sin t, q2_d = 0 (arm straight), RAFSMC at 2 kHz for 1 s, no plots, absolute
+/// robot paths; `collision` (the `[collision]` table, or anything) is appended.
+pub fn planar2_swing(collision: &str) -> String {
+    let robots = repo().join("robots/planar2");
+    format!(
+        r#"name = "swing"
+[robot]
+urdf = "{u}"
+drives = "{d}"
+[reference]
+kind = "consistent"
+trajectory = {{ kind = "signals", joints = [{{ kind = "sine", amplitude = -0.8, omega = 1.0 }}, {{ kind = "constant", value = 0.0 }}] }}
+[controller]
+kind = "rafsmc"
+[timing]
+duration = 1.0
+control_rate = 2000.0
+plant_step = 1e-4
+[output]
+plots = false
+{collision}"#,
+        u = robots.join("planar2.urdf").display(),
+        d = robots.join("planar2.drives.toml").display()
+    )
+}

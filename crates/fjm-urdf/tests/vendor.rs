@@ -1,124 +1,70 @@
-//! Real vendor URDFs from the PyPI package `example-robot-data` (`pip install
-//! example-robot-data`), loaded unchanged.
+//! Real vendor URDFs of example-robot-data 6.0.0, loaded unchanged: the committed subset in
+//! `tests/fixtures/example-robot-data/` and the copies in `robots/vendor/` (both read through
+//! `fjm_testkit::fixtures`; a missing file fails the test, nothing skips). The sweeps over every
+//! file of the installed package are in `vendor_sweep.rs` (ignored by default).
 //!
-//! The directory `.../share/example-robot-data/robots` is found through the environment
-//! variable `FJM_EXAMPLE_ROBOT_DATA` (that directory, or a prefix containing it), or else
-//! through `python3` (site-packages/cmeel.prefix). When it cannot be found the tests fail if
-//! `CI` is set and print a skip message otherwise.
-//!
-//! What happens to the floating-base robots: no file of example-robot-data 4.x declares an
+//! What happens to the floating-base robots: no file of example-robot-data declares an
 //! active `floating` joint (Pinocchio adds the free flyer itself; g1's is commented out), so
 //! humanoids and quadrupeds load as fixed-base trees with the root link welded to the world.
 //! A file whose root joint *is* floating gives `UrdfError::UnsupportedJoint` naming it.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 
-use fjm_dynamics::{aba, bias, crba, gravity, rnea, ModelError, Workspace};
+use fjm_dynamics::{aba, crba, gravity, rnea, ModelError, Workspace};
+use fjm_testkit::checks::consistent_dynamics;
+use fjm_testkit::fixtures::{example_robot_data, example_robot_data_file, repo_file};
 use fjm_urdf::{load_urdf, parse_urdf, Robot, UrdfError};
 use nalgebra::DMatrix;
 
-const SUBDIR: &str = "share/example-robot-data/robots";
-
-fn locate() -> Option<PathBuf> {
-    if let Ok(d) = std::env::var("FJM_EXAMPLE_ROBOT_DATA") {
-        let d = PathBuf::from(d);
-        return [d.clone(), d.join("robots"), d.join(SUBDIR)].into_iter().find(|p| p.join("ur_description").is_dir());
-    }
-    let out = Command::new("python3").args(["-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).output().ok()?;
-    let site = PathBuf::from(String::from_utf8(out.stdout).ok()?.trim());
-    let d = site.join("cmeel.prefix").join(SUBDIR);
-    d.is_dir().then_some(d)
-}
-
-/// The robots directory, or `None` (skip) outside CI.
-fn robots_dir() -> Option<PathBuf> {
-    match locate() {
-        Some(d) => Some(d),
-        None if std::env::var_os("CI").is_some() => {
-            panic!("example-robot-data not found: `pip install example-robot-data` or set FJM_EXAMPLE_ROBOT_DATA")
-        }
-        None => {
-            eprintln!("skipping: example-robot-data not found (pip install example-robot-data, or set FJM_EXAMPLE_ROBOT_DATA)");
-            None
-        }
+/// `robots/vendor/...` from the repository, anything else from the committed
+/// example-robot-data subset.
+fn file(rel: &str) -> PathBuf {
+    if rel.starts_with("robots/") {
+        repo_file(rel)
+    } else {
+        example_robot_data_file(rel)
     }
 }
 
-fn load(dir: &Path, rel: &str) -> Robot {
-    let path = dir.join(rel);
-    load_urdf(&path).unwrap_or_else(|e| panic!("{rel}: {e}"))
-}
-
-/// D symmetric positive definite; rnea(q, v, a) = D a + bias(q, v); aba inverts rnea.
-fn check_consistency(robot: &Robot, rel: &str) {
-    let m = &robot.model;
-    let n = m.nv();
-    let mut ws = Workspace::new(m);
-    let mut d = DMatrix::zeros(n, n);
-    for k in 0..3 {
-        let q: Vec<f64> = (0..n).map(|i| 0.3 * ((i * 7 + k * 3) as f64).sin()).collect();
-        let v: Vec<f64> = (0..n).map(|i| 0.5 * ((i * 5 + k) as f64).cos()).collect();
-        let a: Vec<f64> = (0..n).map(|i| ((i + 2 * k) as f64 * 0.37).sin()).collect();
-        crba(m, &mut ws, &q, &mut d);
-        assert!((&d - d.transpose()).abs().max() <= 1e-12 * d.abs().max(), "{rel}: D not symmetric");
-        assert!(d.clone().cholesky().is_some(), "{rel}: D not positive definite at q = {q:?}");
-        let mut tau = vec![0.0; n];
-        let mut b = vec![0.0; n];
-        rnea(m, &mut ws, &q, &v, &a, &mut tau);
-        bias(m, &mut ws, &q, &v, &mut b);
-        let da = &d * nalgebra::DVector::from_column_slice(&a);
-        let scale = 1.0 + tau.iter().fold(0.0f64, |s, x| s.max(x.abs()));
-        for i in 0..n {
-            assert!((tau[i] - da[i] - b[i]).abs() < 1e-9 * scale, "{rel}: rnea ≠ D a + bias at {i}");
-        }
-        let mut acc = vec![0.0; n];
-        aba(m, &mut ws, &q, &v, &tau, &mut acc);
-        for i in 0..n {
-            assert!((acc[i] - a[i]).abs() < 1e-6 * (1.0 + a[i].abs()), "{rel}: aba(rnea) ≠ a at {i}: {} vs {}", acc[i], a[i]);
-        }
-    }
+fn load(rel: &str) -> Robot {
+    load_urdf(&file(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"))
 }
 
 /// (file, nv, number of mimic warnings, number of joints with a gear-ratio hint).
 const FIXED_BASE_ARMS: &[(&str, usize, usize, usize)] = &[
     ("ur_description/urdf/ur5_robot.urdf", 6, 0, 6),
-    ("ur_description/urdf/ur5_joint_limited_robot.urdf", 6, 0, 6),
-    ("ur_description/urdf/ur5_gripper.urdf", 6, 0, 6),
-    ("ur_description/urdf/ur3_robot.urdf", 6, 0, 6),
-    ("ur_description/urdf/ur10_robot.urdf", 6, 0, 6),
     ("panda_description/urdf/panda.urdf", 9, 1, 0),
-    ("panda_description/urdf/panda_collision.urdf", 9, 1, 0),
     ("kinova_description/robots/kinova.urdf", 6, 0, 6),
-    ("xarm_description/urdf/xarm7.urdf", 7, 0, 7),
-    ("z1_description/urdf/z1.urdf", 7, 0, 6),
-    ("so_arm_description/urdf/so100.urdf", 6, 0, 6),
-    ("asr_twodof_description/urdf/TwoDofs.urdf", 2, 0, 0),
-    ("double_pendulum_description/urdf/double_pendulum.urdf", 2, 0, 0),
     ("double_pendulum_description/urdf/double_pendulum_continuous.urdf", 2, 0, 0),
-    ("tiago_pro_description/robots/tiago_pro.urdf", 33, 10, 0),
+    ("robots/vendor/ur3/ur3.urdf", 6, 0, 6),
+    ("robots/vendor/ur10/ur10.urdf", 6, 0, 6),
+    ("robots/vendor/xarm7/xarm7.urdf", 7, 0, 7),
+    ("robots/vendor/z1/z1.urdf", 7, 0, 6),
+    ("robots/vendor/so100/so100.urdf", 6, 0, 6),
 ];
+
+/// The checks of one fixed-base arm (shared with the sweep of every arm of the package).
+fn check_arm(r: &Robot, rel: &str, nv: usize, mimics: usize, gears: usize) {
+    assert_eq!(r.model.nv(), nv, "{rel}: nv");
+    assert_eq!(r.joints.len(), nv, "{rel}: joint infos");
+    assert_eq!(r.drive_hints.len(), nv, "{rel}: drive hints");
+    let n_mimic = r.warnings.iter().filter(|w| w.contains("mimics")).count();
+    assert_eq!(n_mimic, mimics, "{rel}: mimic warnings {:?}", r.warnings);
+    assert_eq!(r.drive_hints.iter().filter(|h| h.gear_ratio.is_some()).count(), gears, "{rel}: gear hints");
+    assert!(r.model.moving_mass() > 0.0, "{rel}");
+    consistent_dynamics(&r.model, rel);
+}
 
 #[test]
 fn fixed_base_vendor_arms_load_unchanged() {
-    let Some(dir) = robots_dir() else { return };
     for &(rel, nv, mimics, gears) in FIXED_BASE_ARMS {
-        let r = load(&dir, rel);
-        assert_eq!(r.model.nv(), nv, "{rel}: nv");
-        assert_eq!(r.joints.len(), nv, "{rel}: joint infos");
-        assert_eq!(r.drive_hints.len(), nv, "{rel}: drive hints");
-        let n_mimic = r.warnings.iter().filter(|w| w.contains("mimics")).count();
-        assert_eq!(n_mimic, mimics, "{rel}: mimic warnings {:?}", r.warnings);
-        assert_eq!(r.drive_hints.iter().filter(|h| h.gear_ratio.is_some()).count(), gears, "{rel}: gear hints");
-        assert!(r.model.moving_mass() > 0.0, "{rel}");
-        check_consistency(&r, rel);
+        check_arm(&load(rel), rel, nv, mimics, gears);
     }
 }
 
 #[test]
 fn panda_mimic_finger_is_independent() {
-    let Some(dir) = robots_dir() else { return };
-    let r = load(&dir, "panda_description/urdf/panda.urdf");
+    let r = load("panda_description/urdf/panda.urdf");
     assert_eq!(r.model.joint_names()[7..], ["panda_finger_joint1", "panda_finger_joint2"]);
     let mimic = r.joints[8].mimic.as_ref().map(|m| m.joint.as_str());
     assert_eq!(mimic, Some("panda_finger_joint1"));
@@ -130,28 +76,23 @@ fn panda_mimic_finger_is_independent() {
 /// inertia), which loads.
 #[test]
 fn talos_left_arm() {
-    let Some(dir) = robots_dir() else { return };
     let rel = "talos_data/robots/talos_left_arm.urdf";
-    let r = load_urdf(&dir.join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    let r = load(rel);
     assert_eq!(r.model.nv(), 7);
     assert!(!r.warnings.iter().any(|w| w.contains("mimics")), "{:?}", r.warnings);
-    check_consistency(&r, rel);
+    consistent_dynamics(&r.model, rel);
 }
 
 #[test]
 fn vendor_files_match_pinocchio_fixtures() {
-    let Some(dir) = robots_dir() else { return };
-    let fixtures = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/pinocchio");
-    let Ok(entries) = std::fs::read_dir(&fixtures) else {
-        eprintln!("skipping: no fixtures in {}", fixtures.display());
-        return;
-    };
+    let fixtures = repo_file("tests/fixtures/pinocchio");
+    let entries = std::fs::read_dir(&fixtures).unwrap_or_else(|e| panic!("{}: {e}", fixtures.display()));
     let mut checked = 0;
     for e in entries.flatten() {
         let text = std::fs::read_to_string(e.path()).unwrap_or_default();
         let Ok(fx) = serde_json::from_str::<serde_json::Value>(&text) else { continue };
         let Some(rel) = fx["urdf"].as_str().and_then(|u| u.strip_prefix("example-robot-data/robots/")) else { continue };
-        let r = load_urdf(&dir.join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let r = load(rel);
         let names: Vec<String> = fx["joint_names"].as_array().into_iter().flatten().filter_map(|v| v.as_str().map(String::from)).collect();
         assert_eq!(r.model.joint_names(), names.as_slice(), "{rel}: joint order");
         let m = &r.model;
@@ -199,14 +140,10 @@ fn close(a: &[f64], b: &[f64], rel: &str, what: &str) {
 /// trees (root link welded to the world).
 #[test]
 fn legged_robots_without_a_floating_joint_load_fixed_base() {
-    let Some(dir) = robots_dir() else { return };
-    for (rel, root, nv) in [
-        ("g1_description/urdf/g1_29dof_rev_1_0.urdf", "pelvis", 29),
-        ("simple_humanoid_description/urdf/simple_humanoid.urdf", "base_link", 29),
-        ("solo_description/robots/solo12.urdf", "base_link", 12),
-        ("go2_description/urdf/go2.urdf", "base", 12),
-    ] {
-        let r = load(&dir, rel);
+    for (rel, root, nv) in
+        [("g1_description/urdf/g1_29dof_rev_1_0.urdf", "pelvis", 29), ("solo_description/robots/solo12.urdf", "base_link", 12)]
+    {
+        let r = load(rel);
         assert_eq!(r.model.root_link(), root, "{rel}");
         assert_eq!(r.model.nv(), nv, "{rel}");
     }
@@ -214,9 +151,8 @@ fn legged_robots_without_a_floating_joint_load_fixed_base() {
 
 #[test]
 fn a_floating_root_joint_is_rejected_by_name() {
-    let Some(dir) = robots_dir() else { return };
     let rel = "g1_description/urdf/g1_29dof_rev_1_0.urdf";
-    let text = std::fs::read_to_string(dir.join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    let text = std::fs::read_to_string(file(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"));
     // The file ships its free flyer commented out; put it back.
     let active =
         text.replacen("<!-- <link name=\"world\"></link>", "<link name=\"world\"></link>", 1).replacen("</joint> -->", "</joint>", 1);
@@ -225,45 +161,12 @@ fn a_floating_root_joint_is_rejected_by_name() {
     assert!(matches!(&e, UrdfError::UnsupportedJoint { joint, kind } if joint == "floating_base_joint" && kind == "floating"), "{e:?}");
 }
 
-/// Every file of the package loads or gives a one-line error; none panics.
+/// Two rejections that are right whatever the builder's inertia policy.
 #[test]
-fn every_vendor_file_loads_or_fails_cleanly() {
-    let Some(dir) = robots_dir() else { return };
-    let mut files = Vec::new();
-    let mut stack = vec![dir.clone()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x == "urdf") {
-                files.push(p);
-            }
-        }
-    }
-    files.sort();
-    assert!(files.len() > 20, "only {} URDF files under {}", files.len(), dir.display());
-    let (mut ok, mut failed) = (0, 0);
-    for p in &files {
-        let rel = p.strip_prefix(&dir).unwrap_or(p).display().to_string();
-        match load_urdf(p) {
-            Ok(r) => {
-                ok += 1;
-                eprintln!("ok    {rel}: nv = {}", r.model.nv());
-            }
-            Err(e) => {
-                failed += 1;
-                let msg = e.to_string();
-                assert!(!msg.is_empty() && !msg.contains('\n'), "{rel}: {msg:?}");
-                eprintln!("error {rel}: {msg}");
-            }
-        }
-    }
-    eprintln!("{ok} loaded, {failed} rejected");
-    // Two rejections that are right whatever the builder's inertia policy.
-    let e = load_urdf(&dir.join("ur_description/urdf/ur3.urdf")).unwrap_err();
+fn an_empty_stub_and_a_massless_subtree_are_rejected() {
+    let e = load_urdf(&file("ur_description/urdf/ur3.urdf")).unwrap_err();
     assert!(matches!(e, UrdfError::Model(ModelError::Empty)), "ur3.urdf is an empty xacro stub: {e}");
-    let e = load_urdf(&dir.join("romeo_description/urdf/romeo.urdf")).unwrap_err();
+    let e = load_urdf(&file("romeo_description/urdf/romeo.urdf")).unwrap_err();
     assert!(matches!(&e, UrdfError::Model(ModelError::MasslessSubtree { joint }) if joint == "LHand"), "{e}");
 }
 
@@ -272,8 +175,7 @@ fn every_vendor_file_loads_or_fails_cleanly() {
 #[test]
 fn allegro_hand_loads_only_with_inertia_repair() {
     use fjm_urdf::{load_urdf_with, LoadOptions};
-    let Some(dir) = robots_dir() else { return };
-    let path = dir.join("allegro_hand_description/urdf/allegro_right_hand.urdf");
+    let path = file("allegro_hand_description/urdf/allegro_right_hand.urdf");
     let e = load_urdf(&path).unwrap_err();
     let UrdfError::Model(ModelError::BadInertia { link, .. }) = &e else { panic!("expected BadInertia, got {e}") };
     let r = load_urdf_with(&path, LoadOptions { repair_inertia: true, ..LoadOptions::default() }).unwrap_or_else(|e| panic!("{e}"));
@@ -281,58 +183,33 @@ fn allegro_hand_loads_only_with_inertia_repair() {
     for x in &r.repaired_inertia {
         assert!(r.warnings.iter().any(|w| w.contains(&format!("link `{}`", x.link)) && w.contains("->")), "{}", x.link);
     }
-    check_consistency(&r, "allegro_right_hand.urdf (repaired)");
+    consistent_dynamics(&r.model, "allegro_right_hand.urdf (repaired)");
 }
 
-/// Every file refused for an impossible inertia tensor loads with the repair, and the repair
-/// touches nothing in a file that loads without it.
+/// The committed subset is what its README lists (a file added without a note, or a note
+/// without its file, fails here).
 #[test]
-fn inertia_repair_fixes_exactly_the_refused_tensors() {
-    use fjm_urdf::{load_urdf_with, LoadOptions};
-    let Some(dir) = robots_dir() else { return };
-    let opts = LoadOptions { repair_inertia: true, ..LoadOptions::default() };
-    let mut stack = vec![dir.clone()];
-    let mut files = Vec::new();
+fn the_committed_subset_matches_its_readme() {
+    let readme = std::fs::read_to_string(repo_file("tests/fixtures/example-robot-data/README.md")).unwrap();
+    let root = example_robot_data();
+    let mut stack = vec![root.clone()];
+    let mut urdfs = Vec::new();
     while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
             let p = e.path();
             if p.is_dir() {
                 stack.push(p);
             } else if p.extension().is_some_and(|x| x == "urdf") {
-                files.push(p);
+                urdfs.push(p.strip_prefix(&root).unwrap().display().to_string());
             }
         }
     }
-    files.sort();
-    let mut repaired_files = 0;
-    for p in &files {
-        let rel = p.strip_prefix(&dir).unwrap_or(p).display().to_string();
-        match load_urdf(p) {
-            Ok(strict) => {
-                let r = load_urdf_with(p, opts).unwrap_or_else(|e| panic!("{rel}: {e}"));
-                // Only welded links (never checked by the builder) may be repaired here.
-                assert_eq!(r.model.nv(), strict.model.nv(), "{rel}");
-                for i in 0..r.model.nv() {
-                    let changed = r.model.inertia(i).i != strict.model.inertia(i).i || r.model.inertia(i).h != strict.model.inertia(i).h;
-                    assert!(!changed, "{rel}: body {i} changed although the strict load accepted it");
-                }
-            }
-            Err(UrdfError::Model(ModelError::BadInertia { link, .. })) => match load_urdf_with(p, opts) {
-                Ok(r) => {
-                    assert!(r.repaired_inertia.iter().any(|x| x.link == link), "{rel}: `{link}` not among the repaired");
-                    check_consistency(&r, &rel);
-                    repaired_files += 1;
-                    eprintln!("repaired {rel}: {} links", r.repaired_inertia.len());
-                }
-                // The repair gets past the tensors; another problem of the file may remain.
-                Err(e) => {
-                    assert!(!matches!(e, UrdfError::Model(ModelError::BadInertia { .. })), "{rel}: still refused: {e}");
-                    eprintln!("repaired {rel}, then: {e}");
-                }
-            },
-            Err(_) => {}
-        }
+    urdfs.sort();
+    assert!(urdfs.len() >= 9, "{urdfs:?}");
+    for u in &urdfs {
+        assert!(readme.contains(&format!("`{u}`")), "{u} is committed but not listed in the README");
+        let desc = u.split('/').next().unwrap();
+        assert!(root.join(desc).join("README.md").is_file(), "{desc}: upstream README (source and licence) missing");
     }
-    // example-robot-data 4.x: the two Allegro hands, HyQ, two iCubs, PR2, Romeo small.
-    assert!(repaired_files >= 7, "only {repaired_files} files loaded after a repair");
+    assert!(root.parent().unwrap().join("LICENSE").is_file(), "the package licence is missing");
 }
