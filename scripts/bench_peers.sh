@@ -11,7 +11,8 @@
 # passes; the figure is the median over batches of (pass time / states), in ns per call.
 #
 # Builds:
-#   fjm         cargo build --release (the repo's [profile.release]); and, with
+#   fjm         cargo build --profile profiling (the release code with symbols, so a run can
+#               be profiled; [profile.profiling] in Cargo.toml); and, with
 #               RUSTFLAGS="-C target-cpu=native", a second binary in target/native
 #   pinocchio   g++ -std=c++17 -O3 -DNDEBUG, with and without -march=native, the algorithm
 #               templates instantiated in the benchmark's own translation unit (header-only
@@ -75,9 +76,9 @@ done
 
 # SKIP_BUILD=1: time the binaries already built (e.g. while the workspace is mid-edit).
 if [ -z "${SKIP_BUILD:-}" ]; then
-  echo "building fjm (release, and target-cpu=native in target/native)" >&2
-  cargo build --release -q --bin fjm
-  RUSTFLAGS="-C target-cpu=native" cargo build --release -q --bin fjm --target-dir target/native
+  echo "building fjm (profiling = release with symbols, and target-cpu=native in target/native)" >&2
+  cargo build --profile profiling -q --bin fjm
+  RUSTFLAGS="-C target-cpu=native" cargo build --profile profiling -q --bin fjm --target-dir target/native
   echo "building dynibo peer (release, generic and native)" >&2
   (cd benches/peers-dynibo && cargo build --release -q --target-dir "$ROOT/target/peers-dynibo" \
     && RUSTFLAGS="-C target-cpu=native" cargo build --release -q --target-dir "$ROOT/target/peers-dynibo-native")
@@ -94,7 +95,7 @@ for robot in "${ROBOTS[@]}"; do
   urdf=$ROOT/robots/$robot/$robot.urdf
   states=$OUT/$robot.states
   for build in $BUILDS; do
-    if [ $build = generic ]; then fjm=target/release/fjm; else fjm=target/native/release/fjm; fi
+    if [ $build = generic ]; then fjm=target/profiling/fjm; else fjm=target/native/profiling/fjm; fi
     "$fjm" bench "$urdf" --json --states "$STATES" --batches "$BATCHES" --dump-states "$states" \
       | python3 -c "import json,sys; d=json.load(sys.stdin); d.update(library='fjm', build='$build', robot='$robot'); print(json.dumps(d))" >> "$RES"
     if [ $build = generic ]; then pin_model=$urdf; else pin_model=$OUT/$robot.pinocchio.txt; fi
