@@ -96,21 +96,34 @@ pub fn out_shape(batch: Option<usize>, dims: &[usize]) -> Vec<usize> {
     batch.into_iter().chain(dims.iter().copied()).collect()
 }
 
+/// Rows per thread below which a batch runs on one thread.
+const ROWS_PER_THREAD: usize = 64;
+
+/// Threads for a batch of `n` rows: one per core, at least [`ROWS_PER_THREAD`] rows each.
+fn threads_for(n: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get()).min(16);
+    cores.min(n / ROWS_PER_THREAD).max(1)
+}
+
 /// Evaluates `f` on one input set or on a batch, then builds the result array.
 ///
 /// `args` are (name, array, width); 1-D arguments broadcast over a batch. `dims` is the shape
-/// of one result and `f` writes one result (row-major) with the scratch state `s`; an `Err`
-/// from `f` (a message) stops the batch and names its row. Batches run without the GIL.
-pub fn eval<'py, S, F>(
+/// of one result and `f` writes one result (row-major) with a scratch state: `s` for a single
+/// call and the first thread, `make()` for every further thread. A batch runs without the
+/// GIL, split into contiguous blocks of rows over the cores; an `Err` from `f` (a message)
+/// names the first failing row.
+pub fn eval<'py, S, M, F>(
     py: Python<'py>,
     args: &[(&str, &ArrayArg<'py>, usize)],
     dims: &[usize],
     s: &mut S,
+    make: M,
     f: F,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
 where
     S: Send,
-    F: Fn(&mut S, &[&[f64]], &mut [f64]) -> Result<(), String> + Send + Sync,
+    M: Fn() -> S + Sync,
+    F: Fn(&mut S, &[&[f64]], &mut [f64]) -> Result<(), String> + Sync,
 {
     let rs = args.iter().map(|(name, a, w)| rows(name, a, *w)).collect::<PyResult<Vec<Rows<'_>>>>()?;
     let named: Vec<(&str, &Rows<'_>)> = args.iter().map(|(n, _, _)| *n).zip(rs.iter()).collect();
@@ -126,12 +139,40 @@ where
         Some(n) => py
             .detach(|| {
                 let mut out = vec![0.0; n * size];
-                let mut ins: Vec<&[f64]> = Vec::with_capacity(rs.len());
-                for k in 0..n {
-                    ins.clear();
-                    ins.extend(rs.iter().map(|r| r.row(k)));
-                    f(s, &ins, &mut out[k * size..(k + 1) * size]).map_err(|e| format!("row {k}: {e}"))?;
+                // rows [start, start + len) into `block`
+                let run = |s: &mut S, start: usize, block: &mut [f64]| -> Result<(), String> {
+                    let mut ins: Vec<&[f64]> = Vec::with_capacity(rs.len());
+                    for (i, o) in block.chunks_exact_mut(size.max(1)).enumerate() {
+                        let k = start + i;
+                        ins.clear();
+                        ins.extend(rs.iter().map(|r| r.row(k)));
+                        f(s, &ins, &mut o[..size]).map_err(|e| format!("row {k}: {e}"))?;
+                    }
+                    Ok(())
+                };
+                let threads = if size == 0 { 1 } else { threads_for(n) };
+                if threads == 1 {
+                    if size == 0 {
+                        return Ok(out);
+                    }
+                    run(s, 0, &mut out)?;
+                    return Ok(out);
                 }
+                let per = n.div_ceil(threads);
+                let results: Vec<Result<(), String>> = std::thread::scope(|scope| {
+                    let mut blocks = out.chunks_mut(per * size).enumerate();
+                    let (_, first) = blocks.next().expect("n > 0 rows");
+                    let handles: Vec<_> = blocks
+                        .map(|(b, block)| {
+                            let (run, make) = (&run, &make);
+                            scope.spawn(move || run(&mut make(), b * per, block))
+                        })
+                        .collect();
+                    let mut results = vec![run(s, 0, first)];
+                    results.extend(handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err("a worker thread panicked".into()))));
+                    results
+                });
+                results.into_iter().collect::<Result<Vec<()>, String>>()?;
                 Ok::<_, String>(out)
             })
             .map_err(crate::errors::Error::new_err)?,

@@ -50,8 +50,7 @@ fn load_plant(robot: &fjm_urdf::Robot, drives: &Bound<'_, PyAny>) -> PyResult<(F
 #[pyclass(module = "fjm", name = "Plant")]
 pub struct Plant {
     model: FjmModel,
-    ws: PlantWorkspace,
-    rk: Rk4,
+    scratch: PlantScratch,
     robot: fjm_urdf::Robot,
     warnings: Vec<String>,
 }
@@ -64,10 +63,15 @@ impl Plant {
 }
 
 /// Scratch of a plant evaluation.
-struct PlantScratch<'a> {
-    model: &'a FjmModel,
-    ws: &'a mut PlantWorkspace,
-    rk: &'a mut Rk4,
+struct PlantScratch {
+    ws: PlantWorkspace,
+    rk: Rk4,
+}
+
+impl PlantScratch {
+    fn new(model: &FjmModel) -> Self {
+        Self { ws: PlantWorkspace::new(model), rk: Rk4::new(model.nx()) }
+    }
 }
 
 #[pymethods]
@@ -81,9 +85,8 @@ impl Plant {
         let robot = load(urdf, repair_inertia)?;
         let (model, mut warnings) = load_plant(&robot, drives)?;
         warnings.splice(0..0, robot.warnings.iter().cloned());
-        let ws = PlantWorkspace::new(&model);
-        let rk = Rk4::new(model.nx());
-        Ok(Self { model, ws, rk, robot, warnings })
+        let scratch = PlantScratch::new(&model);
+        Ok(Self { model, scratch, robot, warnings })
     }
 
     /// Number of joints n.
@@ -144,11 +147,18 @@ impl Plant {
     #[pyo3(signature = (x, u, t = 0.0))]
     fn derivatives<'py>(&mut self, py: Python<'py>, x: ArrayArg<'py>, u: ArrayArg<'py>, t: f64) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (n, nx) = (self.model.n(), self.model.nx());
-        let mut s = PlantScratch { model: &self.model, ws: &mut self.ws, rk: &mut self.rk };
-        eval(py, &[("x", &x, nx), ("u", &u, n)], &[nx], &mut s, |s, a, o| {
-            s.model.derivatives(s.ws, t, a[0], a[1], &DisturbanceInputs::NONE, o);
-            Ok(())
-        })
+        let model = &self.model;
+        eval(
+            py,
+            &[("x", &x, nx), ("u", &u, n)],
+            &[nx],
+            &mut self.scratch,
+            || PlantScratch::new(model),
+            |s, a, o| {
+                model.derivatives(&mut s.ws, t, a[0], a[1], &DisturbanceInputs::NONE, o);
+                Ok(())
+            },
+        )
     }
 
     /// `steps` classical RK4 steps of size `h` from (t, x) with U held: x(t + steps·h).
@@ -167,26 +177,40 @@ impl Plant {
             return Err(value(format!("h: must be a finite step > 0, got {h}")));
         }
         let (n, nx) = (self.model.n(), self.model.nx());
-        let mut s = PlantScratch { model: &self.model, ws: &mut self.ws, rk: &mut self.rk };
-        eval(py, &[("x", &x, nx), ("u", &u, n)], &[nx], &mut s, |s, a, o| {
-            o.copy_from_slice(a[0]);
-            let (model, ws, uu) = (s.model, &mut *s.ws, a[1]);
-            let mut f = |t: f64, x: &[f64], xdot: &mut [f64]| model.derivatives(ws, t, x, uu, &DisturbanceInputs::NONE, xdot);
-            for k in 0..steps {
-                s.rk.step(&mut f, t + k as f64 * h, h, o).map_err(line)?;
-            }
-            Ok(())
-        })
+        let model = &self.model;
+        eval(
+            py,
+            &[("x", &x, nx), ("u", &u, n)],
+            &[nx],
+            &mut self.scratch,
+            || PlantScratch::new(model),
+            |s, a, o| {
+                o.copy_from_slice(a[0]);
+                let (ws, uu) = (&mut s.ws, a[1]);
+                let mut f = |t: f64, x: &[f64], xdot: &mut [f64]| model.derivatives(ws, t, x, uu, &DisturbanceInputs::NONE, xdot);
+                for k in 0..steps {
+                    s.rk.step(&mut f, t + k as f64 * h, h, o).map_err(line)?;
+                }
+                Ok(())
+            },
+        )
     }
 
     /// Total mechanical energy (link and rotor kinetic, spring, gravity): a float or `(N,)`.
     fn energy<'py>(&mut self, py: Python<'py>, x: ArrayArg<'py>) -> PyResult<Bound<'py, PyAny>> {
         let nx = self.model.nx();
-        let mut s = PlantScratch { model: &self.model, ws: &mut self.ws, rk: &mut self.rk };
-        let out = eval(py, &[("x", &x, nx)], &[], &mut s, |s, a, o| {
-            o[0] = s.model.energy(s.ws, a[0]);
-            Ok(())
-        })?;
+        let model = &self.model;
+        let out = eval(
+            py,
+            &[("x", &x, nx)],
+            &[],
+            &mut self.scratch,
+            || PlantScratch::new(model),
+            |s, a, o| {
+                o[0] = model.energy(&mut s.ws, a[0]);
+                Ok(())
+            },
+        )?;
         scalar_or_array(out)
     }
 
@@ -197,7 +221,7 @@ impl Plant {
         if r.batch.is_some() {
             return Err(value("q: equilibrium takes one configuration (n,)"));
         }
-        let (x, u) = self.model.equilibrium(&mut self.ws, r.all());
+        let (x, u) = self.model.equilibrium(&mut self.scratch.ws, r.all());
         Ok((PyArray1::from_vec(py, x), PyArray1::from_vec(py, u)))
     }
 
@@ -218,7 +242,7 @@ impl Plant {
         let lin = match (x, u) {
             (Some(x), Some(u)) => self.linearization(&x, &u, true)?,
             (None, None) => {
-                let (x, u) = self.model.equilibrium(&mut self.ws, &vec![0.0; self.model.n()]);
+                let (x, u) = self.model.equilibrium(&mut self.scratch.ws, &vec![0.0; self.model.n()]);
                 linearize_exact(&self.model, &x, &u)
             }
             _ => return Err(value("modes: give both x and u, or neither")),

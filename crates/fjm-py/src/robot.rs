@@ -73,10 +73,17 @@ impl Robot {
         let nv = self.model.nv();
         let args: Vec<(&str, &ArrayArg<'py>, usize)> = args.iter().map(|(n, a)| (*n, *a, nv)).collect();
         let model = &self.model;
-        eval(py, &args, dims, &mut self.scratch, |s, x, o| {
-            f(model, s, x, o);
-            Ok(())
-        })
+        eval(
+            py,
+            &args,
+            dims,
+            &mut self.scratch,
+            || Scratch::new(model),
+            |s, x, o| {
+                f(model, s, x, o);
+                Ok(())
+            },
+        )
     }
 
     fn frame_index(&self, frame: &str) -> PyResult<usize> {

@@ -27,8 +27,8 @@ def test_derivatives_equal_the_cli(cli_json, files):
 
 def test_batched_equals_looped(planar2):
     rng = np.random.default_rng(2)
-    X = rng.uniform(-1, 1, (20, planar2.nx))
-    U = rng.uniform(-1, 1, (20, planar2.n))
+    X = rng.uniform(-1, 1, (333, planar2.nx))  # enough rows for several threads
+    U = rng.uniform(-1, 1, (333, planar2.n))
     assert np.array_equal(planar2.derivatives(X, U), np.array([planar2.derivatives(x, u) for x, u in zip(X, U)]))
     assert np.array_equal(planar2.rk4_step(X, U, 1e-4), np.array([planar2.rk4_step(x, u, 1e-4) for x, u in zip(X, U)]))
     assert np.array_equal(planar2.energy(X), np.array([planar2.energy(x) for x in X]))

@@ -91,6 +91,14 @@ def test_batched_calls_equal_looped_single_calls():
     assert robot.mass_matrix(Q).shape == (n, 7, 7)
 
 
+def test_large_batches_split_over_threads_equal_looped_calls():
+    robot = fjm.Robot.from_urdf(PANDA)
+    Q, V, A = np.random.default_rng(4).uniform(-1, 1, (3, 1001, robot.nv))  # > 64 rows per core, uneven split
+    want = np.array([robot.rnea(q, v, a) for q, v, a in zip(Q, V, A)])
+    assert np.array_equal(robot.rnea(Q, V, A), want)
+    assert np.array_equal(robot.mass_matrix(Q), np.array([robot.mass_matrix(q) for q in Q]))
+
+
 def test_bad_shapes_and_values_are_value_errors():
     robot = fjm.Robot.from_urdf(PLANAR2)
     with pytest.raises(ValueError, match=r"q: expected shape \(2,\) or \(N, 2\), got \[3\]"):
