@@ -1,0 +1,309 @@
+//! Issue 13: `report.html`. Written for shipped scenarios (a run, a compare, a diverged run,
+//! one with obstacles), well formed, no network reference, under the size budget, and its
+//! data is fjm's: the replay's poses are the forward kinematics of the recorded angles at
+//! the samples the page names, the plots' buckets are the record's min/max/mean.
+
+mod common;
+
+use common::{repo, scratch};
+use fjm_dynamics::{forward_kinematics, Workspace};
+use fjm_sim::html_report::{self, ReportRun};
+use fjm_sim::{execute, ExecuteOptions, LoadedScenario, RunReport, Status};
+use serde_json::Value;
+
+fn decode(b64: &str) -> Vec<u8> {
+    let val = |c: u8| -> u32 {
+        match c {
+            b'A'..=b'Z' => u32::from(c - b'A'),
+            b'a'..=b'z' => u32::from(c - b'a') + 26,
+            b'0'..=b'9' => u32::from(c - b'0') + 52,
+            b'+' => 62,
+            b'/' => 63,
+            _ => panic!("not base64: {c}"),
+        }
+    };
+    let s = b64.trim_end_matches('=').as_bytes();
+    let mut out = Vec::new();
+    for chunk in s.chunks(4) {
+        let mut v = 0u32;
+        for (i, c) in chunk.iter().enumerate() {
+            v |= val(*c) << (18 - 6 * i);
+        }
+        for i in 0..chunk.len() - 1 {
+            out.push((v >> (16 - 8 * i)) as u8);
+        }
+    }
+    out
+}
+
+fn f64s(b: &str) -> Vec<f64> {
+    decode(b).chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect()
+}
+
+fn f32s(b: &str) -> Vec<f32> {
+    decode(b).chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect()
+}
+
+/// The embedded JSON of a page.
+fn page_json(html: &str) -> Value {
+    let open = "<script type=\"application/json\" id=\"fjm-data\">";
+    let start = html.find(open).expect("data element") + open.len();
+    let end = start + html[start..].find("</script>").expect("end of data");
+    serde_json::from_str(&html[start..end]).expect("data is JSON")
+}
+
+/// Structure checks: one document, every `<script>` closed, no reference to the network.
+fn check_well_formed(html: &str) {
+    assert!(html.starts_with("<!DOCTYPE html>\n<html lang=\"en\">"));
+    assert!(html.trim_end().ends_with("</body>\n</html>"));
+    let opens = html.matches("<script").count();
+    assert_eq!(opens, html.matches("</script>").count(), "every script element is closed");
+    assert_eq!(opens, 7, "error hook, data, three (3), uPlot, report");
+    for tag in ["<html", "<head>", "<body>", "</head>", "</body>", "</html>"] {
+        assert_eq!(html.matches(tag).count(), 1, "{tag}");
+    }
+    // Nothing is loaded from anywhere: no src/href attributes, no url(), and the page's own
+    // script neither fetches nor imports anything but the embedded modules. (three.js
+    // contains loaders that could fetch; the page never calls them, and the browser test
+    // runs with every host name unresolvable.)
+    for bad in [" src=", " href=", "url(http", "@import"] {
+        assert!(!html.contains(bad), "{bad}");
+    }
+    let own = &html[html.rfind("<script type=\"module\">").unwrap()..];
+    for bad in ["fetch(", "XMLHttpRequest", "import(\"", "import('", "http"] {
+        assert!(!own.contains(bad), "report.js: {bad}");
+    }
+    // The only URLs are a namespace string inside three.js and uPlot's banner comment.
+    let allowed = ["http://www.w3.org/", "https://github.com/leeoniya/uPlot"];
+    for (i, _) in html.match_indices("http") {
+        let rest = &html[i..];
+        if rest.starts_with("http://") || rest.starts_with("https://") {
+            assert!(allowed.iter().any(|a| rest.starts_with(a)), "network URL: {}", &rest[..rest.len().min(60)]);
+        }
+    }
+}
+
+fn planar2(duration: f64, extra: &str) -> LoadedScenario {
+    let text = std::fs::read_to_string(repo().join("scenarios/planar2_tracking.toml")).unwrap();
+    let text = text.replace("duration = 10.0", &format!("duration = {duration}"));
+    assert!(text.contains(&format!("duration = {duration}")));
+    LoadedScenario::from_str(&format!("{text}\n{extra}"), "planar2 test", repo().join("scenarios")).unwrap()
+}
+
+fn run(l: &LoadedScenario, dir: &std::path::Path) -> RunReport {
+    execute(l, &ExecuteOptions { out_dir: dir.to_path_buf(), plots: Some(false), force: true, report: None }).unwrap()
+}
+
+/// The replay's poses are fjm's forward kinematics of q (and of q_d for the ghost) at the
+/// samples the page names, and the samples are spaced at 50 per simulated second.
+fn check_poses(data: &Value, run: usize, rep: &RunReport, l: &LoadedScenario) {
+    let robot = fjm_urdf::load_urdf(&l.urdf_path()).unwrap();
+    let model = &robot.model;
+    let n = model.nv();
+    let r = &data["runs"][run];
+    let samples: Vec<usize> = r["samples"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+    let t = f64s(r["t"].as_str().unwrap());
+    let poses = f64s(r["poses"].as_str().unwrap());
+    let des = f64s(r["poses_des"].as_str().unwrap());
+    let defl = f64s(r["deflection"].as_str().unwrap());
+    assert_eq!(samples[0], 0);
+    assert_eq!(*samples.last().unwrap(), rep.record.len() - 1);
+    let duration = rep.record.t.last().unwrap();
+    assert_eq!(samples.len(), ((duration * 50.0).ceil() as usize + 1).min(rep.record.len()));
+    assert_eq!(poses.len(), samples.len() * n * 7);
+    let mut ws = Workspace::new(model);
+    for (f, &k) in samples.iter().enumerate() {
+        assert_eq!(t[f], rep.record.t[k]);
+        for (p, x) in [(&poses, rep.record.x(k)), (&des, rep.record.x_des(k))] {
+            forward_kinematics(model, &mut ws, &x[..n]);
+            for i in 0..n {
+                let xf = ws.body_transform(i);
+                let o = (f * n + i) * 7;
+                for a in 0..3 {
+                    assert!((p[o + a] - xf.r[a]).abs() < 1e-12, "frame {f} body {i}");
+                }
+                // Rotation from the quaternion (x, y, z, w) against Eᵀ.
+                let (qx, qy, qz, qw) = (p[o + 3], p[o + 4], p[o + 5], p[o + 6]);
+                let rot = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(qw, qx, qy, qz)).to_rotation_matrix();
+                assert!((rot.matrix() - xf.e.transpose()).abs().max() < 1e-12, "frame {f} body {i}");
+            }
+        }
+        let x = rep.record.x(k);
+        for i in 0..n {
+            assert_eq!(defl[f * n + i], rep.record.reduction[i] * x[n + i] - x[i]);
+        }
+    }
+}
+
+#[test]
+fn a_run_writes_a_self_contained_report_whose_poses_are_fjms_kinematics() {
+    let dir = scratch("html-run");
+    let l = planar2(2.0, "");
+    let rep = run(&l, &dir);
+    assert!(rep.summary.files.contains(&"report.html".to_string()));
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    check_well_formed(&html);
+    assert!(html.contains("planar2_tracking") && html.contains("rafsmc") && html.contains(html_report::COMMIT));
+    assert!(html.contains(&format!("{:.4}", rep.summary.metrics.link_error.rms)), "the metrics table has the summary's numbers");
+    let data = page_json(&html);
+    assert_eq!(data["kind"], "run");
+    assert_eq!(data["joints"], serde_json::json!(["shoulder", "elbow"]));
+    check_poses(&data, 0, &rep, &l);
+    // planar2 has no <visual>: its two boxes are drawn from <collision>, and the page says so.
+    let shapes = data["scene"]["shapes"].as_array().unwrap();
+    assert_eq!(shapes.len(), 2);
+    assert!(shapes.iter().all(|s| s["source"] == "collision" && s["kind"] == "box"));
+    assert!(html.contains("drawn from &lt;collision&gt;"));
+    // Plot buckets: the first plot's first series is q_shoulder, min/max/mean of its bucket.
+    let p = &data["plots"][0];
+    let per = p["per_bucket"].as_u64().unwrap() as usize;
+    assert_eq!(per, rep.record.len().div_ceil(html_report::PLOT_BUCKETS));
+    let x = f64s(p["x"].as_str().unwrap());
+    let s = &p["series"][0];
+    let (mid, lo, hi) = (f32s(s["mid"].as_str().unwrap()), f32s(s["lo"].as_str().unwrap()), f32s(s["hi"].as_str().unwrap()));
+    for b in [0, x.len() / 2, x.len() - 1] {
+        let k0 = b * per;
+        assert_eq!(x[b], rep.record.t[k0]);
+        let v: Vec<f64> = (k0..(k0 + per).min(rep.record.len())).map(|k| rep.record.x(k)[0]).collect();
+        assert_eq!(lo[b], v.iter().cloned().fold(f64::INFINITY, f64::min) as f32);
+        assert_eq!(hi[b], v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) as f32);
+        assert_eq!(mid[b], (v.iter().sum::<f64>() / v.len() as f64) as f32);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_report_can_be_turned_off() {
+    let dir = scratch("html-off");
+    let rep = run(&planar2(0.05, "").with_scenario(planar2(0.05, "").scenario), &dir);
+    assert!(dir.join("report.html").is_file());
+    std::fs::remove_dir_all(&dir).ok();
+    let mut l = planar2(0.05, "");
+    l.scenario.output.report = false;
+    let rep2 = run(&l, &dir);
+    assert!(!dir.join("report.html").exists() && !rep2.summary.files.contains(&"report.html".to_string()));
+    assert!(rep.summary.files.contains(&"report.html".to_string()));
+    let off = execute(&planar2(0.05, ""), &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: true, report: Some(false) })
+        .unwrap();
+    assert!(!dir.join("report.html").exists() && !off.summary.files.contains(&"report.html".to_string()));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_diverged_run_says_so_and_shows_what_it_has() {
+    let dir = scratch("html-diverged");
+    let l = planar2(0.2, "[disturbances]\nlink_uncertainty = [{ kind = \"state_norm\", c = -1e9 }, { kind = \"zero\" }]\n");
+    let rep = run(&l, &dir);
+    assert_eq!(rep.summary.status, Status::Diverged);
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    check_well_formed(&html);
+    assert!(html.contains("status bad") && html.contains("diverged: state"), "the header says it diverged");
+    let data = page_json(&html);
+    assert!(data["runs"][0]["diverged_at"].as_f64().unwrap() > 0.0);
+    check_poses(&data, 0, &rep, &l);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_compare_puts_the_controllers_side_by_side() {
+    let dir = scratch("html-compare");
+    let l = planar2(0.5, "");
+    let mut reports = Vec::new();
+    for kind in ["rafsmc", "pd"] {
+        let mut sc = l.scenario.clone();
+        sc.controller = fjm_control::ControllerSpec::default_for(kind).unwrap();
+        let li = l.with_scenario(sc);
+        reports.push((kind, run(&li, &dir.join(kind)), li));
+    }
+    let runs: Vec<ReportRun> = reports
+        .iter()
+        .map(|(k, r, _)| ReportRun { label: k, summary: &r.summary, record: &r.record, gains_source: Some("defaults") })
+        .collect();
+    let path = html_report::write_compare(&dir, &l, &runs).unwrap();
+    let html = std::fs::read_to_string(path).unwrap();
+    check_well_formed(&html);
+    let data = page_json(&html);
+    assert_eq!(data["kind"], "compare");
+    assert_eq!(data["runs"].as_array().unwrap().len(), 2);
+    for (i, (_, r, li)) in reports.iter().enumerate() {
+        assert_eq!(data["runs"][i]["label"], *["rafsmc", "pd"].get(i).unwrap());
+        check_poses(&data, i, r, li);
+    }
+    // One series per controller in every plot.
+    assert!(data["plots"].as_array().unwrap().iter().all(|p| p["series"].as_array().unwrap().len() == 2));
+    assert!(html.contains("(gains: defaults)"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn obstacles_are_drawn_where_the_scenario_puts_them() {
+    let dir = scratch("html-obstacles");
+    let l = planar2(
+        0.05,
+        "[collision]\nobstacles = [{ kind = \"box\", name = \"floor\", size = [2.0, 2.0, 0.2], xyz = [0.0, 0.0, -0.6] }, { kind = \"sphere\", radius = 0.1, xyz = [0.0, 0.5, 0.5] }]\n",
+    );
+    run(&l, &dir);
+    let data = page_json(&std::fs::read_to_string(dir.join("report.html")).unwrap());
+    let o = data["scene"]["obstacles"].as_array().unwrap();
+    assert_eq!(o.len(), 2);
+    assert_eq!((o[0]["name"].as_str(), o[0]["kind"].as_str()), (Some("floor"), Some("box")));
+    assert_eq!(o[0]["pos"], serde_json::json!([0.0, 0.0, -0.6]));
+    assert_eq!(o[0]["dims"], serde_json::json!([2.0, 2.0, 0.2]));
+    assert_eq!((o[1]["name"].as_str(), o[1]["kind"].as_str()), (Some("obstacle[1]"), Some("sphere")));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn visual_meshes_and_colours_reach_the_page() {
+    // A one-joint robot with a red box visual, a visual STL mesh, a DAE mesh (skipped with a
+    // note) and a link with collision geometry only.
+    let dir = scratch("html-visuals");
+    let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+    std::fs::write(dir.join("tri.stl"), stl).unwrap();
+    let planar = repo().join("robots/planar2/planar2.urdf");
+    let urdf = std::fs::read_to_string(&planar).unwrap().replace(
+        "<link name=\"link1\">",
+        "<link name=\"link1\"><visual><geometry><box size=\"0.1 0.5 0.1\"/></geometry><material name=\"r\"><color rgba=\"1 0 0 1\"/></material></visual>\
+         <visual><origin xyz=\"0 0.1 0\"/><geometry><mesh filename=\"tri.stl\" scale=\"0.5 0.5 0.5\"/></geometry></visual>\
+         <visual><geometry><mesh filename=\"part.dae\"/></geometry></visual>",
+    );
+    std::fs::write(dir.join("robot.urdf"), urdf).unwrap();
+    let text = std::fs::read_to_string(repo().join("scenarios/planar2_tracking.toml"))
+        .unwrap()
+        .replace("duration = 10.0", "duration = 0.05")
+        .replace("../robots/planar2/planar2.urdf", &dir.join("robot.urdf").display().to_string())
+        .replace("../robots/planar2/planar2.drives.toml", &repo().join("robots/planar2/planar2.drives.toml").display().to_string());
+    let l = LoadedScenario::from_str(&text, "visual test", repo().join("scenarios")).unwrap();
+    std::fs::write(dir.join("part.dae"), "<COLLADA/>").unwrap();
+    run(&l, &dir.join("out"));
+    let html = std::fs::read_to_string(dir.join("out/report.html")).unwrap();
+    let data = page_json(&html);
+    let shapes = data["scene"]["shapes"].as_array().unwrap();
+    let link1: Vec<&Value> = shapes.iter().filter(|s| s["link"] == "link1").collect();
+    assert_eq!(link1.len(), 2, "box and STL; the DAE is skipped");
+    assert_eq!(link1[0]["rgba"], serde_json::json!([1.0, 0.0, 0.0, 1.0]));
+    assert_eq!(link1[1]["kind"], "mesh");
+    assert_eq!(link1[1]["dims"], serde_json::json!([0.5, 0.5, 0.5]));
+    assert!(shapes.iter().filter(|s| s["link"] == "link2").all(|s| s["source"] == "collision"));
+    let mesh = f32s(data["scene"]["meshes"][link1[1]["mesh"].as_u64().unwrap() as usize].as_str().unwrap());
+    assert_eq!(mesh, vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    assert!(html.contains("part.dae") && html.contains("not STL"), "the skipped mesh is named in the notes");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_ten_second_panda_run_stays_under_five_megabytes() {
+    let dir = scratch("html-panda");
+    let l = LoadedScenario::from_path(repo().join("scenarios/panda_sine_disturbed.toml")).unwrap();
+    assert_eq!(l.scenario.timing.duration, 10.0);
+    let rep = run(&l, &dir);
+    let size = std::fs::metadata(dir.join("report.html")).unwrap().len();
+    eprintln!("panda_sine_disturbed report.html: {size} bytes");
+    assert!(size <= 5_000_000, "{size} bytes");
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    check_well_formed(&html);
+    let data = page_json(&html);
+    assert_eq!(data["runs"][0]["samples"].as_array().unwrap().len(), 501);
+    check_poses(&data, 0, &rep, &l);
+    std::fs::remove_dir_all(&dir).ok();
+}
