@@ -25,7 +25,7 @@ fn systems() -> Vec<(String, FjmModel)> {
         let hints: Vec<DriveHint> = r
             .drive_hints
             .iter()
-            .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
+            .cloned()
             .collect();
         let d = load_drive_file(root.join(format!("robots/{robot}/{robot}.drives.toml")), r.model.joint_names(), &hints)
             .expect("shipped drives");

@@ -21,7 +21,7 @@ fn load(robot: &str) -> FjmModel {
     let hints: Vec<DriveHint> = r
         .drive_hints
         .iter()
-        .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
+        .cloned()
         .collect();
     let d = load_drive_file(repo(&format!("robots/{robot}/{stem}.drives.toml")), r.model.joint_names(), &hints).unwrap();
     FjmModel::new(r.model, d).unwrap()

@@ -13,7 +13,7 @@ pub fn drive_hints(robot: &Robot) -> Vec<DriveHint> {
     robot
         .drive_hints
         .iter()
-        .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
+        .cloned()
         .collect()
 }
 

@@ -37,6 +37,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod algorithms;
+pub mod drive_hint;
 pub mod error;
 pub mod model;
 pub mod random;
@@ -44,6 +45,7 @@ pub mod spatial;
 pub mod workspace;
 
 pub use algorithms::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea};
+pub use drive_hint::DriveHint;
 pub use error::ModelError;
 pub use model::{Axis, Joint, JointLimits, JointSpec, JointType, LinkInertia, Model, ModelBuilder, STANDARD_GRAVITY};
 pub use spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Transform};

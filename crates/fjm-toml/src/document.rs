@@ -47,13 +47,14 @@ pub fn parse(text: &str) -> Result<Spanned<DeTable<'_>>, SyntaxError> {
 #[derive(Clone, Debug, Default)]
 pub struct KeyIndex {
     entries: Vec<(String, usize)>,
+    numbers: Vec<(String, f64, usize)>,
     text: String,
 }
 
 impl KeyIndex {
     /// The index of `text`; empty if it does not parse.
     pub fn new(text: &str) -> Self {
-        let mut idx = KeyIndex { entries: Vec::new(), text: text.to_string() };
+        let mut idx = KeyIndex { entries: Vec::new(), numbers: Vec::new(), text: text.to_string() };
         if let Ok(doc) = DeTable::parse(text) {
             idx.walk_table(doc.get_ref(), "");
         }
@@ -78,6 +79,15 @@ impl KeyIndex {
                     self.walk_value(e, &p);
                 }
             }
+            DeValue::Float(f) => {
+                // `1e400` reads as infinity here; the deserializer refuses it as out of range.
+                let x = f.as_str().replace('_', "").parse().unwrap_or(f64::NAN);
+                self.numbers.push((path.to_string(), x, v.span().start));
+            }
+            DeValue::Integer(i) => {
+                let x = i128::from_str_radix(&i.as_str().replace('_', ""), i.radix()).map_or(f64::INFINITY, |i| i as f64);
+                self.numbers.push((path.to_string(), x, v.span().start));
+            }
             _ => {}
         }
     }
@@ -97,6 +107,12 @@ impl KeyIndex {
             let cut = p.rfind(['.', '['])?;
             p.truncate(cut);
         }
+    }
+
+    /// Every number of the document (floats and integers, as `f64`), with its dotted path
+    /// and location, in document order.
+    pub fn numbers(&self) -> impl Iterator<Item = (&str, f64, Location)> + '_ {
+        self.numbers.iter().map(|(p, x, o)| (p.as_str(), *x, Location::from_offset(&self.text, *o)))
     }
 
     /// The line and column of the longest prefix of `path` that is in the document.
@@ -125,5 +141,7 @@ mod tests {
         assert_eq!(idx.location_of("timing.plant_step").unwrap().line, 2);
         assert_eq!(idx.location_of("d.l[0].terms[0].value").unwrap().line, 5);
         assert!(idx.location_of("nothing").is_none());
+        let n: Vec<_> = idx.numbers().map(|(p, x, l)| (p.to_string(), x, l.line)).collect();
+        assert_eq!(n, vec![("timing.duration".to_string(), 1.0, 3), ("d.l[0].terms[0].value".to_string(), 1.0, 5)]);
     }
 }

@@ -137,22 +137,9 @@ pub enum CollisionGeometry {
     },
 }
 
-/// Drive data for one movable joint from the URDF's `<transmission>` elements. These are
-/// hints: the drive side file is the authority for the flexible-joint plant.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DriveHint {
-    /// The joint.
-    pub joint: String,
-    /// Rotor inertia about the motor axis (kg·m²), Drake's `<drake:rotor_inertia value>`.
-    pub rotor_inertia: Option<f64>,
-    /// Gear ratio N (motor turns per joint turn), Drake's `<drake:gear_ratio value>` or ROS
-    /// `<mechanicalReduction>`, as written (ROS uses a negative value to reverse the sense).
-    pub gear_ratio: Option<f64>,
-    /// `<limit effort>`: the largest joint-side effort (N·m for a revolute joint, N for a
-    /// prismatic one), including `continuous` joints; `None` when there is no `<limit>` or
-    /// its effort is 0 or infinite (no limit).
-    pub effort: Option<f64>,
-}
+/// Drive data for one movable joint from the URDF's `<transmission>` elements (the one type
+/// the plant's drive-file reader takes too).
+pub use fjm_dynamics::DriveHint;
 
 /// The URDF type of a movable joint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -179,6 +179,22 @@ pub enum DriveError {
         /// Where.
         location: Option<Location>,
     },
+    /// A value outside the physically meaningful range of its quantity.
+    #[error("{scope}: {key} must be in [{min:e}, {max:e}] (a physical drive), got {value:e}{}", at(.location))]
+    OutOfRange {
+        /// Table, joint or hint.
+        scope: Scope,
+        /// Key.
+        key: String,
+        /// Value found.
+        value: f64,
+        /// Smallest allowed.
+        min: f64,
+        /// Largest allowed.
+        max: f64,
+        /// Where.
+        location: Option<Location>,
+    },
     /// `inf` or `nan`.
     #[error("{scope}: {key} must be finite, got {value}{}", at(.location))]
     NotFinite {

@@ -63,8 +63,29 @@ pub(super) fn check_value(scope: &Scope, key: &str, check: Check, v: f64, locati
         Check::Positive if v <= 0.0 => Err(DriveError::NonPositive { scope, key, value: v, location }),
         Check::NonNegative if v < 0.0 => Err(DriveError::Negative { scope, key, value: v, location }),
         Check::Efficiency if !(v > 0.0 && v <= 1.0) => Err(DriveError::EfficiencyOutOfRange { scope, key, value: v, location }),
-        _ => Ok(()),
+        _ => match range(&key) {
+            Some((min, max)) if v != 0.0 && !(min..=max).contains(&v) => {
+                Err(DriveError::OutOfRange { scope, key, value: v, min, max, location })
+            }
+            _ => Ok(()),
+        },
     }
+}
+
+/// The physically meaningful range of a drive quantity (`docs/drive-file.md`): values outside
+/// are impossible for a real drive (a subnormal rotor inertia, a gear ratio of 1e-300) and
+/// refused. 0 stays allowed where the key allows it (dampings).
+pub(super) fn range(key: &str) -> Option<(f64, f64)> {
+    Some(match key {
+        "rotor_inertia" | "inertia" => (1e-12, 1e6),
+        "gear_ratio" => (1e-3, 1e6),
+        "stiffness" => (1e-6, 1e12),
+        "motor_damping" | "link_damping" | "damping" | "back_emf_damping" => (1e-15, 1e9),
+        "input_limit" | "input_gain" => (1e-9, 1e9),
+        "torque_constant" | "back_emf_constant" => (1e-9, 1e6),
+        "resistance" => (1e-9, 1e9),
+        _ => return None,
+    })
 }
 
 

@@ -48,22 +48,9 @@ use read::{read_group, wrong_type, Group, RawTable, Reader};
 use resolve::{check_gain_vs_electrics, resolve_joint, Layer, Resolved};
 use fjm_toml::closest;
 
-/// Drive data found in the robot description (Drake `<drake:rotor_inertia>`,
-/// `<drake:gear_ratio>`, ROS `<mechanicalReduction>`), used as defaults for motor drives.
-/// The side file wins.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct DriveHint {
-    /// Joint name.
-    pub joint: String,
-    /// Rotor inertia `J` \[kg·m²\], motor side.
-    pub rotor_inertia: Option<f64>,
-    /// Gear ratio `N` (motor turns per link turn).
-    pub gear_ratio: Option<f64>,
-    /// The URDF `<limit effort>`: the largest link-side torque (N·m; N for a prismatic
-    /// joint). `None` or 0: no limit. Turned into the default `input_limit`
-    /// ([`LimitSource::UrdfEffort`]).
-    pub effort: Option<f64>,
-}
+/// Drive data found in the robot description, used as defaults for motor drives (the side
+/// file wins); the same type the URDF loader returns.
+pub use fjm_dynamics::DriveHint;
 
 /// Where a joint's `input_limit` came from ([`DriveFileReport::limit_sources`]).
 #[derive(Clone, Debug, PartialEq)]

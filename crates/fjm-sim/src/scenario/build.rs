@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use fjm_control::{build_controller, ConsistentReference, ExplicitReference, Reference};
 use fjm_dynamics::{rnea, Workspace};
-use fjm_plant::{load_drive_file, Channel, DriveHint, FjmModel, PlantError};
+use fjm_plant::{load_drive_file, Channel, FjmModel, PlantError};
 
 use super::error::{invalid, ScenarioError};
 use super::validate::{control_error, len_is};
@@ -98,7 +98,7 @@ impl LoadedScenario {
             let urdf = self.urdf_path();
             let mut out: Vec<String> = robot.repaired_inertia.iter().map(|r| format!("{}: {r}", urdf.display())).collect();
             let drives_path = self.drives_path();
-            let report = fjm_plant::load_drive_file_report(&drives_path, robot.model.joint_names(), &hints_of(&robot))
+            let report = fjm_plant::load_drive_file_report(&drives_path, robot.model.joint_names(), &robot.drive_hints)
                 .map_err(|e| invalid("robot.drives", format!("`{}`: {e}", drives_path.display())))?;
             out.extend(report.warnings.iter().map(|w| format!("{}: {w}", drives_path.display())));
             Ok(out)
@@ -108,9 +108,8 @@ impl LoadedScenario {
 
     fn nominal_model_inner(&self) -> Result<FjmModel, ScenarioError> {
         let robot = self.load_robot()?;
-        let hints = hints_of(&robot);
         let drives_path = self.drives_path();
-        let mut drives = load_drive_file(&drives_path, robot.model.joint_names(), &hints)
+        let mut drives = load_drive_file(&drives_path, robot.model.joint_names(), &robot.drive_hints)
             .map_err(|e| invalid("robot.drives", format!("`{}`: {e}", drives_path.display())))?;
         let n = robot.model.nv();
         if let Some(l) = &self.scenario.plant.input_limit {
@@ -240,13 +239,4 @@ fn initial_state(init: &InitialSpec, plant: &FjmModel, x_des: &[f64], xdot_des: 
         x[n..2 * n].copy_from_slice(&theta);
     }
     Ok(x)
-}
-
-/// The URDF's drive hints in the plant's terms.
-fn hints_of(robot: &fjm_urdf::Robot) -> Vec<DriveHint> {
-    robot
-        .drive_hints
-        .iter()
-        .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
-        .collect()
 }

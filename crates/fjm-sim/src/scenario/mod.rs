@@ -42,6 +42,7 @@ use serde::{Deserialize, Serialize};
 
 pub use build::LoadedScenario;
 pub use error::ScenarioError;
+pub use validate::MAX_MAGNITUDE;
 pub use sections::{
     InitialSpec, MetricsSpec, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Timing, MAX_PLANT_STEPS,
 };
@@ -100,8 +101,9 @@ impl Scenario {
     /// [`ScenarioError`] naming the key, with its line and column.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
         let sc: Scenario = fjm_toml::from_str(text).map_err(|e| ScenarioError::from_toml(e, origin))?;
-        sc.validate().map_err(|mut e| {
-            e.set_context(origin, Some(&fjm_toml::KeyIndex::new(text)));
+        let keys = fjm_toml::KeyIndex::new(text);
+        validate::check_numbers(&keys).and_then(|()| sc.validate()).map_err(|mut e| {
+            e.set_context(origin, Some(&keys));
             e
         })?;
         Ok(sc)

@@ -129,6 +129,11 @@ pub struct Timing {
     /// relative). Default: the control period.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plant_step: Option<f64>,
+    /// The work budget: the most RK4 steps (control samples × substeps) the run may take.
+    /// Default [`MAX_PLANT_STEPS`]; a scenario over it is refused before it starts unless this
+    /// raises it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_steps: Option<f64>,
 }
 
 fn one() -> usize {
@@ -218,15 +223,20 @@ impl Timing {
             return Err(invalid("timing.plant_step", format!("must divide the control period {ts} (to 1e-9), got {h} (ratio {})", ts / h)));
         }
         let intervals = (self.duration / ts - 1e-9).ceil().max(1.0);
-        if intervals > 1e9 {
-            return Err(invalid("timing.duration", format!("{} control samples is too many", intervals)));
-        }
-        // Bounded work: the RK4 steps of the whole run, not only the control samples.
-        if intervals * m > MAX_PLANT_STEPS {
+        // Bounded work: the RK4 steps of the whole run (≥ the control samples), not only the
+        // control samples.
+        let budget = match self.max_steps {
+            None => MAX_PLANT_STEPS,
+            Some(b) if b.is_finite() && b >= 1.0 => b,
+            Some(b) => return Err(invalid("timing.max_steps", format!("must be a number ≥ 1, got {b}"))),
+        };
+        if intervals * m > budget {
+            let key = if m > 1.0 { "timing.plant_step" } else { "timing.duration" };
             return Err(invalid(
-                "timing.plant_step",
+                key,
                 format!(
-                    "{:.3e} RK4 steps over the run is more than {MAX_PLANT_STEPS:e}: raise plant_step or shorten the run",
+                    "{:.3e} RK4 steps ({intervals:.3e} control samples × {m:.3e} steps each) exceed the work budget of {budget:.3e}: \
+                     raise plant_step, shorten the run, or raise the budget with timing.max_steps",
                     intervals * m
                 ),
             ));

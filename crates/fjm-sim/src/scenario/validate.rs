@@ -3,6 +3,8 @@
 use fjm_control::{ControlError, ExplicitReference};
 use fjm_plant::{Channel, PlantError};
 
+use fjm_toml::KeyIndex;
+
 use super::error::{invalid, ScenarioError};
 use super::{PerJoint, ReferenceSpec, Scenario};
 
@@ -27,6 +29,34 @@ pub(super) fn len_is(key: &str, v: &[f64], n: usize, what: &str) -> Result<(), S
     } else {
         Err(invalid(key, format!("expected {n} values ({what}), got {}", v.len())))
     }
+}
+
+/// The largest magnitude of any number in a scenario file: no duration, rate, gain,
+/// amplitude or factor of a physical run comes near it, so a larger one is a typo or a
+/// fuzzer's, refused before anything is built.
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
+/// Every number written in the file is finite, at most [`MAX_MAGNITUDE`] in magnitude and
+/// not subnormal (0 is fine); `timing.max_steps`, a count, may be larger.
+pub(super) fn check_numbers(keys: &KeyIndex) -> Result<(), ScenarioError> {
+    for (path, x, location) in keys.numbers() {
+        let why = if !x.is_finite() {
+            "must be a finite number"
+        } else if x.abs() > MAX_MAGNITUDE && path != "timing.max_steps" {
+            "is out of range (no number in a scenario may exceed 1e12 in magnitude)"
+        } else if x != 0.0 && !x.is_normal() {
+            "is subnormal (too close to 0 to be a physical value; write 0 or a normal number)"
+        } else {
+            continue;
+        };
+        return Err(ScenarioError::Invalid {
+            origin: String::new(),
+            key: path.to_string(),
+            message: format!("{why}, got {x:e}"),
+            location: Some(location),
+        });
+    }
+    Ok(())
 }
 
 impl Scenario {

@@ -18,7 +18,7 @@ pub fn planar2() -> FjmModel {
     let hints: Vec<DriveHint> = robot
         .drive_hints
         .iter()
-        .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
+        .cloned()
         .collect();
     let drives = load_drive_file(dir.join("planar2.drives.toml"), robot.model.joint_names(), &hints).expect("drives");
     FjmModel::new(robot.model, drives).expect("plant")
