@@ -39,6 +39,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod algorithms;
+pub mod drive_hint;
 pub mod error;
 pub mod mimic;
 pub mod model;
@@ -47,6 +48,7 @@ pub mod spatial;
 pub mod workspace;
 
 pub use algorithms::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea};
+pub use drive_hint::DriveHint;
 pub use error::ModelError;
 pub use mimic::Coupling;
 pub use model::{Axis, Joint, JointLimits, JointSpec, JointType, LinkInertia, Model, ModelBuilder, STANDARD_GRAVITY};
