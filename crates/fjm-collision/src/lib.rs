@@ -15,13 +15,15 @@
 //!   and its pair, and the contacts. Pairs whose bounding spheres are farther apart than the
 //!   smallest clearance found so far are skipped (exact: they can be neither the minimum nor
 //!   in contact). Does not allocate while no pair is in contact (parry's
-//!   penetration depth, EPA, allocates its own buffers).
+//!   penetration depth, EPA, allocates its own buffers). A contact answer of parry's that
+//!   fails or does not hold up against the shapes' support functions is replaced by the
+//!   support-function signed distance ([`penetration`]): never a silent depth of 0.
 //! - [`inertia_from_geometry`]: mass properties of a link from its collision shapes at a
 //!   density (opt-in; for URDFs without `<inertial>`).
 //!
-//! Meshes: binary or ASCII STL, resolved from `package://`, `file://`, relative (to the URDF)
-//! or absolute paths with a search path ([`CollisionOptions::mesh_paths`]), become the convex
-//! hull of their vertices. A mesh that cannot be found or read is a warning that the link has
+//! Meshes: STL (binary or ASCII), COLLADA (`.dae`) and OBJ, scaled by the URDF `scale`,
+//! resolved from `package://`, `file://`, relative (to the URDF) or absolute paths with a
+//! search path ([`CollisionOptions::mesh_paths`]), become the convex hull of their vertices. A mesh that cannot be found or read is a warning that the link has
 //! no collision shape from it (never a silent drop).
 //!
 //! ```

@@ -1,5 +1,6 @@
 //! Signed distance of two convex shapes from their support functions alone, the fallback when
-//! parry's penetration query (EPA) fails and returns no contact.
+//! parry's penetration query (EPA) fails and returns no contact, or returns one whose depth its
+//! own normal does not realise.
 //!
 //! For convex A and B with support functions `h_A(n) = max_{a∈A} n·a`, the Minkowski difference
 //! `A − B` has `h(n) = h_A(n) + h_B(−n)`, and the signed distance is

@@ -567,6 +567,7 @@ impl<T: RealField + Copy> Model<T> {
     }
 
     /// Names of the independent joints, in the order of `q` (nv; without mimic followers).
+    #[allow(clippy::misnamed_getters)] // the independent joints are the degrees of freedom
     pub fn joint_names(&self) -> &[String] {
         &self.dof_names
     }

@@ -87,7 +87,6 @@ pub fn random_mimic_model(n: usize, seed: u64, topology: Topology, with_prismati
 }
 
 fn random_builder(n: usize, rng: &mut SplitMix64, topology: Topology, with_prismatic: bool) -> ModelBuilder {
-    let mut rng = rng;
     let mut b = ModelBuilder::new();
     b.add_link("base", None).expect("fresh name");
     let mut link_names = vec!["base".to_string()];
@@ -104,7 +103,7 @@ fn random_builder(n: usize, rng: &mut SplitMix64, topology: Topology, with_prism
             }
         };
         let name = format!("link{i}");
-        b.add_link(&name, Some(random_link_inertia(&mut rng))).expect("fresh name");
+        b.add_link(&name, Some(random_link_inertia(rng))).expect("fresh name");
         let axis = match rng.below(4) {
             0 => Vector3::x(),
             1 => Vector3::y(),
@@ -126,7 +125,7 @@ fn random_builder(n: usize, rng: &mut SplitMix64, topology: Topology, with_prism
         let mut tip = name.clone();
         if i % 4 == 3 {
             let fixed = format!("link{i}_fixed");
-            b.add_link(&fixed, Some(random_link_inertia(&mut rng))).expect("fresh name");
+            b.add_link(&fixed, Some(random_link_inertia(rng))).expect("fresh name");
             b.add_joint(JointSpec {
                 name: format!("joint{i}_fixed"),
                 kind: JointType::Fixed,

@@ -504,6 +504,7 @@ fn material_color(doc: &Document<'_>, top: Node<'_, '_>, m: Node<'_, '_>, warnin
 /// The `<origin>` and `<geometry>` of a `<collision>` or `<visual>` element (`el`), strictly:
 /// finite numbers, positive sizes, one geometry. `Ok(None)` (and a warning) for an unknown
 /// geometry kind.
+#[allow(clippy::type_complexity)] // (xyz, rpy, geometry), read once by two callers
 fn placed_geometry(
     doc: &Document<'_>,
     top: Node<'_, '_>,
