@@ -1,7 +1,7 @@
 //! `CollisionModel::check` does not allocate while no pair is in contact: a counting global
 //! allocator sees no allocation over many checks of the Panda near a table and the floor.
 
-use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape};
+use fjm_collision::{CollisionModelBuilder, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape};
 use fjm_testkit::alloc::allocations;
 
 fjm_testkit::counting_allocator!();
@@ -11,15 +11,15 @@ fjm_testkit::counting_allocator!();
 #[test]
 fn check_without_contact_does_not_allocate() {
     let robot = fjm_urdf::load_urdf(&fjm_testkit::fixtures::robot_urdf("panda")).unwrap();
-    let mut cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
-    cm.add_obstacle(Obstacle {
+    let mut b = CollisionModelBuilder::new(&robot, &CollisionOptions::default()).unwrap();
+    b.add_obstacle(Obstacle {
         name: "table".into(),
         shape: ObstacleShape::Box { size: [0.4, 1.0, 0.1] },
         xyz: [0.7, 0.0, 0.05],
         rpy: [0.0; 3],
     })
     .unwrap();
-    cm.add_obstacle(Obstacle {
+    b.add_obstacle(Obstacle {
         name: "floor".into(),
         shape: ObstacleShape::Plane { normal: [0.0, 0.0, 1.0] },
         xyz: [0.0; 3],
@@ -27,7 +27,7 @@ fn check_without_contact_does_not_allocate() {
     })
     .unwrap();
     // Clear configurations: distance queries only (GJK), no allocation.
-    cm.disable_pair("panda_link4", "panda_link6").unwrap();
+    let cm = b.disable_pair("panda_link4", "panda_link6").unwrap().build();
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
     let qs =
         [[0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785], [0.0, -0.5, 0.0, -2.0, 0.0, 1.571, 0.0], [0.3, -0.3, -0.4, -1.5, 1.0, 2.5, -0.5]];

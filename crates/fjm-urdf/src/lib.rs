@@ -11,9 +11,15 @@
 //! - the inertia is given at `<inertial><origin>` with its rpy applied; a missing
 //!   `<inertial>` is zero mass (fine on a fixed link, an error when it leaves a moving
 //!   subtree massless);
-//! - a `<mimic>` on a movable joint loads: the joint stays an independent degree of freedom
-//!   (as Pinocchio does by default) and a warning says so; a `<mimic>` on a fixed joint is
-//!   ignored; a `<mimic>` naming a joint that does not exist is an error;
+//! - a `<mimic>` on a movable joint makes it follow its leader, `q_f = multiplier · q_leader +
+//!   offset`, with no degree of freedom of its own: the model's coordinates are the
+//!   independent joints (chains of mimics resolve to the root leader; reduced dynamics in
+//!   `fjm_dynamics::mimic`). [`MimicMode::Independent`] keeps every mimic joint an independent
+//!   degree of freedom instead (Pinocchio's default), with a warning per joint. A `<mimic>` on
+//!   a fixed joint is ignored; a `<mimic>` naming a joint that does not exist, itself or a
+//!   fixed joint, and a cycle of mimics, are errors;
+//! - `<collision>` and `<visual>` (with material colours) are read as plain data
+//!   ([`Robot::collisions`], [`Robot::visuals`]; [`mesh`] resolves mesh file names);
 //! - meshes, `package://` references, `<gazebo>` and `<dynamics>` do not enter the rigid
 //!   dynamics; `<transmission>` only yields [`DriveHint`]s (Drake's `drake:rotor_inertia`,
 //!   `drake:gear_ratio`, ROS `mechanicalReduction`).
@@ -52,6 +58,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod mesh;
 pub mod repair;
 mod xml;
 
@@ -73,17 +80,22 @@ pub struct Robot {
     pub name: String,
     /// The rigid-body model (fixed joints merged).
     pub model: Model<f64>,
-    /// One per movable joint, in model order: the joint as the URDF describes it.
+    /// One per movable joint, in body order (mimic followers included,
+    /// `model.body_joint_names()`): the joint as the URDF describes it.
     pub joints: Vec<JointInfo>,
-    /// One per movable joint, in model order: drive data found in `<transmission>` elements.
+    /// One per degree of freedom, in the order of `q` (`model.joint_names()`; a mimic
+    /// follower has none): drive data found in `<transmission>` elements.
     pub drive_hints: Vec<DriveHint>,
-    /// Things that loaded but deserve a look (mimic joints treated as independent, a
+    /// Things that loaded but deserve a look (mimic joints kept independent, a
     /// revolute joint without `<limit>`, an axis that was not a unit vector, …).
     pub warnings: Vec<String>,
     /// The file it came from ([`load_urdf`]); `None` for [`parse_urdf`].
     pub source: Option<PathBuf>,
     /// Every `<collision>` element, as written (plain data; `fjm-collision` makes shapes).
     pub collisions: Vec<LinkCollision>,
+    /// Every `<visual>` element that reads (plain data, for drawing; a bad one is a warning),
+    /// in document order, with the colour of a material referenced by name resolved.
+    pub visuals: Vec<LinkVisual>,
     /// Links without `<inertial>` whose mass properties were filled in by
     /// [`parse_urdf_filling_inertia`] (empty otherwise), in document order.
     pub filled_inertia: Vec<String>,
@@ -107,7 +119,37 @@ pub struct LinkCollision {
     pub geometry: CollisionGeometry,
 }
 
-/// A URDF collision geometry (centred at its frame; a cylinder's axis is z).
+/// One `<visual>` element of a link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkVisual {
+    /// The link it belongs to.
+    pub link: String,
+    /// `<visual name>`, when given.
+    pub name: Option<String>,
+    /// `<origin xyz>`: the geometry frame's position in the link frame (m).
+    pub xyz: [f64; 3],
+    /// `<origin rpy>`: roll, pitch, yaw of the geometry frame (rad).
+    pub rpy: [f64; 3],
+    /// The geometry (the same kinds as a `<collision>`).
+    pub geometry: CollisionGeometry,
+    /// `<material>`, when given.
+    pub material: Option<VisualMaterial>,
+}
+
+/// The `<material>` of a `<visual>`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VisualMaterial {
+    /// `<material name>`.
+    pub name: Option<String>,
+    /// Red, green, blue, alpha in [0, 1]: the inline `<color rgba>`, else that of the
+    /// top-level `<material>` of the same name; `None` when neither gives one.
+    pub rgba: Option<[f64; 4]>,
+    /// `<texture filename>`, as written (not read).
+    pub texture: Option<String>,
+}
+
+/// A URDF geometry of a `<collision>` or `<visual>` (centred at its frame; a cylinder's axis
+/// is z).
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum CollisionGeometry {
@@ -176,7 +218,7 @@ impl fmt::Display for JointKind {
     }
 }
 
-/// A `<mimic>` element as written (not enforced: the joint stays independent).
+/// A `<mimic>` element as written (enforced unless [`MimicMode::Independent`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mimic {
     /// The joint it follows.
@@ -205,9 +247,33 @@ pub struct JointInfo {
     pub mimic: Option<Mimic>,
 }
 
+/// What a `<mimic>` on a movable joint does.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MimicMode {
+    /// The joint follows its leader (one degree of freedom for the group; the default).
+    #[default]
+    Follow,
+    /// The joint stays an independent degree of freedom; a warning per joint says the
+    /// constraint is not enforced (Pinocchio's default parser).
+    Independent,
+}
+
+impl std::str::FromStr for MimicMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "follow" => Ok(MimicMode::Follow),
+            "independent" => Ok(MimicMode::Independent),
+            other => Err(format!("unknown mimic mode `{other}` (expected \"follow\" or \"independent\")")),
+        }
+    }
+}
+
 /// Opt-ins of the loader (all off by default: the strict behaviour of [`parse_urdf`]).
 #[derive(Clone, Copy, Default)]
 pub struct LoadOptions<'a> {
+    /// Whether mimic joints follow their leader (default) or stay independent.
+    pub mimic: MimicMode,
     /// Mass properties for links without `<inertial>` (see [`parse_urdf_filling_inertia`]).
     pub fill: Option<InertiaFill<'a>>,
     /// Replace every inertia tensor the model builder would refuse (not positive definite,
@@ -219,7 +285,11 @@ pub struct LoadOptions<'a> {
 
 impl fmt::Debug for LoadOptions<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("LoadOptions").field("fill", &self.fill.is_some()).field("repair_inertia", &self.repair_inertia).finish()
+        f.debug_struct("LoadOptions")
+            .field("mimic", &self.mimic)
+            .field("fill", &self.fill.is_some())
+            .field("repair_inertia", &self.repair_inertia)
+            .finish()
     }
 }
 
@@ -313,6 +383,12 @@ fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
     }
 
     let collisions: Vec<LinkCollision> = facts.links.iter().flat_map(|lf| lf.collisions.iter().cloned()).collect();
+    let mut visuals: Vec<LinkVisual> = facts.links.iter().flat_map(|lf| lf.visuals.iter().cloned()).collect();
+    for m in visuals.iter_mut().filter_map(|v| v.material.as_mut()) {
+        if m.rgba.is_none() {
+            m.rgba = m.name.as_ref().and_then(|n| facts.materials.iter().find(|(k, _)| k == n)).map(|(_, c)| *c);
+        }
+    }
     let mut filled_inertia = Vec::new();
     let mut repaired_inertia = Vec::new();
     let mut b = ModelBuilder::new();
@@ -340,7 +416,7 @@ fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
         let spec = joint_spec(j, jf.has_limit, &mut warnings)?;
         b.add_joint(spec)?;
     }
-    check_mimics(&u.joints, &mut warnings)?;
+    check_mimics(&u.joints, options.mimic, &mut b, &mut warnings)?;
     let model = b.build()?;
     warnings.extend(model.notes().iter().cloned());
     for l in &filled_inertia {
@@ -351,7 +427,7 @@ fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
     }
 
     let by_name: HashMap<&str, &urdf_rs::Joint> = u.joints.iter().map(|j| (j.name.as_str(), j)).collect();
-    let joints = model.joint_names().iter().filter_map(|n| by_name.get(n.as_str())).map(|j| joint_info(j)).collect::<Vec<_>>();
+    let joints = model.body_joint_names().iter().filter_map(|n| by_name.get(n.as_str())).map(|j| joint_info(j)).collect::<Vec<_>>();
     let mut drive_hints = drive_hints(&model, &by_name, &facts.transmissions, &mut warnings)?;
     for h in &mut drive_hints {
         let has_limit = u.joints.iter().zip(&facts.joints).find(|(j, _)| j.name == h.joint).is_some_and(|(_, jf)| jf.has_limit);
@@ -360,7 +436,7 @@ fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
             h.effort = (e.is_finite() && e > 0.0).then_some(e);
         }
     }
-    Ok(Robot { name: u.name, model, joints, drive_hints, warnings, source: None, collisions, filled_inertia, repaired_inertia })
+    Ok(Robot { name: u.name, model, joints, drive_hints, warnings, source: None, collisions, visuals, filled_inertia, repaired_inertia })
 }
 
 /// `<inertial>` to the builder's form: inertia rotated from the `<origin rpy>` frame to the
@@ -444,9 +520,9 @@ fn joint_spec(j: &urdf_rs::Joint, has_limit: bool, warnings: &mut Vec<String>) -
     })
 }
 
-/// Mimic joints are loaded as independent degrees of freedom (Pinocchio's default); the
-/// relation must name an existing movable joint other than itself.
-fn check_mimics(joints: &[urdf_rs::Joint], warnings: &mut Vec<String>) -> Result<(), UrdfError> {
+/// The relation must name an existing movable joint other than itself; then it is given to
+/// the builder ([`MimicMode::Follow`]) or only reported ([`MimicMode::Independent`]).
+fn check_mimics(joints: &[urdf_rs::Joint], mode: MimicMode, b: &mut ModelBuilder, warnings: &mut Vec<String>) -> Result<(), UrdfError> {
     let by_name: HashMap<&str, &urdf_rs::Joint> = joints.iter().map(|j| (j.name.as_str(), j)).collect();
     for j in joints {
         let Some(m) = &j.mimic else { continue };
@@ -458,6 +534,9 @@ fn check_mimics(joints: &[urdf_rs::Joint], warnings: &mut Vec<String>) -> Result
             None => return Err(UrdfError::UnknownMimicJoint { joint: j.name.clone(), mimicked: m.joint.clone() }),
             Some(t) if t.name == j.name => return Err(bad("a joint cannot mimic itself")),
             Some(t) if t.joint_type == urdf_rs::JointType::Fixed => return Err(bad("the mimicked joint is fixed")),
+            Some(_) if mode == MimicMode::Follow => {
+                b.add_mimic(&j.name, &m.joint, m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0))?;
+            }
             Some(_) => warnings.push(format!(
                 "joint `{}` mimics `{}` (multiplier {}, offset {}): loaded as an independent degree of freedom, \
                  the constraint is not enforced",
@@ -548,6 +627,14 @@ fn drive_hints(
             }
         };
         let Some(i) = model.joint_index(joint) else {
+            if let Some(c) = model.body_index(joint).zip(model.coupling()) {
+                let leader = &model.joint_names()[c.1.dof_of_body(c.0)];
+                warnings.push(format!(
+                    "transmission `{}` drives mimic joint `{joint}`, which follows `{leader}` and has no drive of its own; ignored",
+                    t.label
+                ));
+                continue;
+            }
             if joints.contains_key(joint.as_str()) {
                 warnings.push(format!("transmission `{}` drives fixed joint `{joint}`; ignored", t.label));
                 continue;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use fjm_dynamics::spatial::rpy;
 use fjm_dynamics::{crba, gravity, rnea, Model, Workspace};
-use fjm_urdf::{parse_urdf, DriveHint, JointKind, Mimic, Robot};
+use fjm_urdf::{parse_urdf, parse_urdf_with, DriveHint, JointKind, LoadOptions, Mimic, MimicMode, Robot};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 fn load(xml: &str) -> Robot {
@@ -192,8 +192,31 @@ fn gripper(mimic_on_fixed: &str) -> String {
 }
 
 #[test]
-fn mimic_joint_is_independent_with_a_warning() {
+fn mimic_joint_follows_its_leader() {
     let r = load(&gripper(""));
+    assert_eq!((r.model.nv(), r.model.nb()), (1, 2), "one degree of freedom for the pair");
+    assert_eq!(r.model.joint_names(), ["finger1"]);
+    assert_eq!(r.model.body_joint_names(), ["finger1", "finger2"]);
+    assert_eq!(r.joints.len(), 2);
+    assert_eq!(r.drive_hints.len(), 1);
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+    let mut q = [0.0; 2];
+    r.model.coupling().unwrap().expand_positions(&[0.01], &mut q);
+    assert_eq!(q, [0.01, 0.011]);
+}
+
+#[test]
+fn a_transmission_of_a_mimic_joint_is_ignored_with_a_warning() {
+    let t = r#"<transmission name="t2"><joint name="finger2"/><actuator name="m2"><mechanicalReduction>50</mechanicalReduction></actuator></transmission></robot>"#;
+    let r = load(&gripper("").replace("</robot>", t));
+    assert_eq!(r.drive_hints.len(), 1);
+    assert!(r.warnings.iter().any(|w| w.contains("`finger2`") && w.contains("follows `finger1`")), "{:?}", r.warnings);
+}
+
+#[test]
+fn mimic_joint_is_independent_on_request_with_a_warning() {
+    let options = LoadOptions { mimic: MimicMode::Independent, ..LoadOptions::default() };
+    let r = parse_urdf_with(&gripper(""), options).unwrap();
     assert_eq!(r.model.nv(), 2, "the mimic joint stays a degree of freedom");
     assert_eq!(r.model.joint_names(), ["finger1", "finger2"]);
     assert_eq!(r.joints[1].mimic, Some(Mimic { joint: "finger1".into(), multiplier: 1.0, offset: 0.001 }));
@@ -207,8 +230,8 @@ fn mimic_joint_is_independent_with_a_warning() {
 fn mimic_on_a_fixed_joint_is_ignored() {
     // Even one naming a joint that does not exist (the Talos arm has such mimics).
     let r = load(&gripper(r#"<mimic joint="no_such_joint"/>"#));
-    assert_eq!(r.model.nv(), 2);
-    assert_eq!(r.warnings.len(), 1, "only finger2's warning: {:?}", r.warnings);
+    assert_eq!(r.model.nv(), 1);
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
 }
 
 fn one_joint_with(extra: &str, robot_attrs: &str) -> String {
@@ -499,4 +522,45 @@ fn impossible_inertia_is_refused_by_default_and_repaired_on_request() {
         parse_urdf_with(&xml.replace(r#"izz="0.05""#, r#"izz="0.025""#), LoadOptions { repair_inertia: true, ..Default::default() })
             .unwrap();
     assert!(again.repaired_inertia.is_empty() && again.warnings.is_empty());
+}
+
+#[test]
+fn visuals_and_materials_are_read_as_data() {
+    let r = load(
+        r#"<robot name="r">
+      <material name="blue"><color rgba="0 0 1 1"/></material>
+      <link name="base">
+        <visual><geometry><box size="1 2 3"/></geometry><material name="blue"/></visual>
+      </link>
+      <link name="a">
+        <inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+        <visual name="v"><origin xyz="0 0 0.5" rpy="0.1 0 0"/><geometry><cylinder radius="0.1" length="1"/></geometry>
+          <material name="red"><color rgba="1 0 0 0.5"/></material></visual>
+        <visual><geometry><mesh filename="package://p/m.dae" scale="2 2 2"/></geometry><material name="undefined"/></visual>
+        <visual><geometry><sphere radius="-1"/></geometry></visual>
+        <visual><geometry><sphere radius="0.2"/></geometry><material name="x"><color rgba="2 0 0 1"/></material></visual>
+      </link>
+      <joint name="j" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
+    </robot>"#,
+    );
+    assert_eq!(r.visuals.len(), 4, "the visual with a negative radius is dropped");
+    assert_eq!(r.visuals[0].link, "base");
+    assert_eq!(r.visuals[0].material.as_ref().unwrap().rgba, Some([0.0, 0.0, 1.0, 1.0]), "resolved by name");
+    assert_eq!(r.visuals[1].name.as_deref(), Some("v"));
+    assert_eq!(r.visuals[1].xyz, [0.0, 0.0, 0.5]);
+    assert_eq!(r.visuals[1].rpy, [0.1, 0.0, 0.0]);
+    assert_eq!(r.visuals[1].geometry, fjm_urdf::CollisionGeometry::Cylinder { radius: 0.1, length: 1.0 });
+    assert_eq!(r.visuals[1].material.as_ref().unwrap().rgba, Some([1.0, 0.0, 0.0, 0.5]));
+    assert_eq!(r.visuals[2].material.as_ref().unwrap().rgba, None);
+    assert!(
+        matches!(&r.visuals[2].geometry, fjm_urdf::CollisionGeometry::Mesh { filename, scale } if filename == "package://p/m.dae" && *scale == [2.0; 3])
+    );
+    assert_eq!(r.visuals[3].material.as_ref().unwrap().rgba, None, "a colour outside [0, 1] is ignored");
+    assert!(
+        r.warnings.iter().any(|w| w.contains("visual") && w.contains("must be > 0") && w.contains("drawn without")),
+        "{:?}",
+        r.warnings
+    );
+    assert!(r.warnings.iter().any(|w| w.contains("rgba") && w.contains("[0, 1]")), "{:?}", r.warnings);
+    assert!(r.collisions.is_empty());
 }

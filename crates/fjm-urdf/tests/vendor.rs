@@ -8,13 +8,16 @@
 //! humanoids and quadrupeds load as fixed-base trees with the root link welded to the world.
 //! A file whose root joint *is* floating gives `UrdfError::UnsupportedJoint` naming it.
 
+mod vendor_checks;
+
 use std::path::PathBuf;
 
 use fjm_dynamics::{aba, crba, gravity, rnea, ModelError, Workspace};
 use fjm_testkit::checks::consistent_dynamics;
 use fjm_testkit::fixtures::{example_robot_data, example_robot_data_file, repo_file};
-use fjm_urdf::{load_urdf, parse_urdf, Robot, UrdfError};
+use fjm_urdf::{load_urdf, load_urdf_with, parse_urdf, LoadOptions, MimicMode, Robot, UrdfError};
 use nalgebra::DMatrix;
+use vendor_checks::check_arm;
 
 /// `robots/vendor/...` from the repository, anything else from the committed
 /// example-robot-data subset.
@@ -30,7 +33,7 @@ fn load(rel: &str) -> Robot {
     load_urdf(&file(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"))
 }
 
-/// (file, nv, number of mimic warnings, number of joints with a gear-ratio hint).
+/// (file, movable joints nb, movable mimic joints, number of joints with a gear-ratio hint).
 const FIXED_BASE_ARMS: &[(&str, usize, usize, usize)] = &[
     ("ur_description/urdf/ur5_robot.urdf", 6, 0, 6),
     ("panda_description/urdf/panda.urdf", 9, 1, 0),
@@ -43,31 +46,25 @@ const FIXED_BASE_ARMS: &[(&str, usize, usize, usize)] = &[
     ("robots/vendor/so100/so100.urdf", 6, 0, 6),
 ];
 
-/// The checks of one fixed-base arm (shared with the sweep of every arm of the package).
-fn check_arm(r: &Robot, rel: &str, nv: usize, mimics: usize, gears: usize) {
-    assert_eq!(r.model.nv(), nv, "{rel}: nv");
-    assert_eq!(r.joints.len(), nv, "{rel}: joint infos");
-    assert_eq!(r.drive_hints.len(), nv, "{rel}: drive hints");
-    let n_mimic = r.warnings.iter().filter(|w| w.contains("mimics")).count();
-    assert_eq!(n_mimic, mimics, "{rel}: mimic warnings {:?}", r.warnings);
-    assert_eq!(r.drive_hints.iter().filter(|h| h.gear_ratio.is_some()).count(), gears, "{rel}: gear hints");
-    assert!(r.model.moving_mass() > 0.0, "{rel}");
-    consistent_dynamics(&r.model, rel);
-}
-
 #[test]
 fn fixed_base_vendor_arms_load_unchanged() {
-    for &(rel, nv, mimics, gears) in FIXED_BASE_ARMS {
-        check_arm(&load(rel), rel, nv, mimics, gears);
+    for &(rel, nb, mimics, gears) in FIXED_BASE_ARMS {
+        check_arm(&file(rel), rel, nb, mimics, gears);
     }
 }
 
 #[test]
-fn panda_mimic_finger_is_independent() {
+fn panda_mimic_finger_follows_unless_independent() {
     let r = load("panda_description/urdf/panda.urdf");
-    assert_eq!(r.model.joint_names()[7..], ["panda_finger_joint1", "panda_finger_joint2"]);
+    assert_eq!(r.model.joint_names()[7..], ["panda_finger_joint1"]);
+    assert_eq!(r.model.body_joint_names()[7..], ["panda_finger_joint1", "panda_finger_joint2"]);
     let mimic = r.joints[8].mimic.as_ref().map(|m| m.joint.as_str());
     assert_eq!(mimic, Some("panda_finger_joint1"));
+    let c = r.model.coupling().expect("coupled");
+    assert_eq!((c.dof_of_body(8), c.multiplier(8), c.offset(8)), (7, 1.0, 0.0));
+    let options = LoadOptions { mimic: MimicMode::Independent, ..LoadOptions::default() };
+    let r = load_urdf_with(&file("panda_description/urdf/panda.urdf"), options).unwrap();
+    assert_eq!(r.model.joint_names()[7..], ["panda_finger_joint1", "panda_finger_joint2"]);
     assert!(r.warnings.iter().any(|w| w.contains("`panda_finger_joint2`") && w.contains("independent")));
 }
 
@@ -92,7 +89,8 @@ fn vendor_files_match_pinocchio_fixtures() {
         let text = std::fs::read_to_string(e.path()).unwrap_or_default();
         let Ok(fx) = serde_json::from_str::<serde_json::Value>(&text) else { continue };
         let Some(rel) = fx["urdf"].as_str().and_then(|u| u.strip_prefix("example-robot-data/robots/")) else { continue };
-        let r = load(rel);
+        let mimic = if fx["mimic"].as_bool() == Some(true) { MimicMode::Follow } else { MimicMode::Independent };
+        let r = load_urdf_with(&file(rel), LoadOptions { mimic, ..LoadOptions::default() }).unwrap_or_else(|e| panic!("{rel}: {e}"));
         let names: Vec<String> = fx["joint_names"].as_array().into_iter().flatten().filter_map(|v| v.as_str().map(String::from)).collect();
         assert_eq!(r.model.joint_names(), names.as_slice(), "{rel}: joint order");
         let m = &r.model;
@@ -174,7 +172,6 @@ fn an_empty_stub_and_a_massless_subtree_are_rejected() {
 /// `repair_inertia`, each repaired link named in a warning.
 #[test]
 fn allegro_hand_loads_only_with_inertia_repair() {
-    use fjm_urdf::{load_urdf_with, LoadOptions};
     let path = file("allegro_hand_description/urdf/allegro_right_hand.urdf");
     let e = load_urdf(&path).unwrap_err();
     let UrdfError::Model(ModelError::BadInertia { link, .. }) = &e else { panic!("expected BadInertia, got {e}") };
