@@ -3,18 +3,8 @@
 //! repeated `--param` and an `--out` that is a file are refused before anything runs.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn fjm_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fjm")).args(args).current_dir(dir).output().expect("run fjm")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fjm-cli-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
+use fjm_testkit::cli::{assert_bad_input as assert_refused, fjm_in, scratch};
 
 /// A planar2 scenario of `duration` s at 2 kHz, written to `dir/name`.
 fn scenario(dir: &Path, name: &str, duration: &str) -> PathBuf {
@@ -45,16 +35,6 @@ transient = 0.01
     let p = dir.join(name);
     std::fs::write(&p, s).unwrap();
     p
-}
-
-/// Exit 2 and one stderr line containing every needle.
-fn assert_refused(o: &Output, needles: &[&str]) {
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
-    assert_eq!(err.lines().count(), 1, "one stderr line expected: {err}");
-    for n in needles {
-        assert!(err.contains(n), "stderr `{err}` does not contain `{n}`");
-    }
 }
 
 fn sweep(dir: &Path, sc: &Path, out: &str, shard: &str) {

@@ -8,6 +8,8 @@
 //! humanoids and quadrupeds load as fixed-base trees with the root link welded to the world.
 //! A file whose root joint *is* floating gives `UrdfError::UnsupportedJoint` naming it.
 
+mod vendor_checks;
+
 use std::path::PathBuf;
 
 use fjm_dynamics::{aba, crba, gravity, rnea, ModelError, Workspace};
@@ -15,6 +17,7 @@ use fjm_testkit::checks::consistent_dynamics;
 use fjm_testkit::fixtures::{example_robot_data, example_robot_data_file, repo_file};
 use fjm_urdf::{load_urdf, load_urdf_with, parse_urdf, LoadOptions, MimicMode, Robot, UrdfError};
 use nalgebra::DMatrix;
+use vendor_checks::check_arm;
 
 /// `robots/vendor/...` from the repository, anything else from the committed
 /// example-robot-data subset.
@@ -43,31 +46,10 @@ const FIXED_BASE_ARMS: &[(&str, usize, usize, usize)] = &[
     ("robots/vendor/so100/so100.urdf", 6, 0, 6),
 ];
 
-/// The checks of one fixed-base arm (shared with the sweep of every arm of the package): by
-/// default mimic joints follow their leader (nv = nb − mimics, no warning); with
-/// `MimicMode::Independent` every joint is a DoF and each mimic joint gets a warning.
-fn check_arm(r: &Robot, rel: &str, nb: usize, mimics: usize, gears: usize) {
-    assert_eq!((r.model.nb(), r.model.nv()), (nb, nb - mimics), "{rel}: nb, nv");
-    assert_eq!(r.joints.len(), nb, "{rel}: joint infos");
-    assert_eq!(r.joints.iter().filter(|j| j.mimic.is_some()).count(), mimics, "{rel}: mimic infos");
-    assert_eq!(r.drive_hints.len(), nb - mimics, "{rel}: drive hints");
-    assert!(!r.warnings.iter().any(|w| w.contains("mimics")), "{rel}: {:?}", r.warnings);
-    assert_eq!(r.drive_hints.iter().filter(|h| h.gear_ratio.is_some()).count(), gears, "{rel}: gear hints");
-    assert!(r.model.moving_mass() > 0.0, "{rel}");
-    consistent_dynamics(&r.model, rel);
-    let options = LoadOptions { mimic: MimicMode::Independent, ..LoadOptions::default() };
-    let r = load_urdf_with(&file(rel), options).unwrap_or_else(|e| panic!("{rel}: {e}"));
-    assert_eq!(r.model.nv(), nb, "{rel}: nv independent");
-    assert_eq!(r.drive_hints.len(), nb, "{rel}: drive hints independent");
-    let n_mimic = r.warnings.iter().filter(|w| w.contains("mimics")).count();
-    assert_eq!(n_mimic, mimics, "{rel}: mimic warnings {:?}", r.warnings);
-    consistent_dynamics(&r.model, rel);
-}
-
 #[test]
 fn fixed_base_vendor_arms_load_unchanged() {
-    for &(rel, nv, mimics, gears) in FIXED_BASE_ARMS {
-        check_arm(&load(rel), rel, nv, mimics, gears);
+    for &(rel, nb, mimics, gears) in FIXED_BASE_ARMS {
+        check_arm(&file(rel), rel, nb, mimics, gears);
     }
 }
 
@@ -190,7 +172,6 @@ fn an_empty_stub_and_a_massless_subtree_are_rejected() {
 /// `repair_inertia`, each repaired link named in a warning.
 #[test]
 fn allegro_hand_loads_only_with_inertia_repair() {
-    use fjm_urdf::{load_urdf_with, LoadOptions};
     let path = file("allegro_hand_description/urdf/allegro_right_hand.urdf");
     let e = load_urdf(&path).unwrap_err();
     let UrdfError::Model(ModelError::BadInertia { link, .. }) = &e else { panic!("expected BadInertia, got {e}") };

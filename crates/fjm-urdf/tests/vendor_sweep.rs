@@ -4,12 +4,15 @@
 //! `cargo test -p fjm-urdf --test vendor_sweep -- --ignored`. Asked for without the package,
 //! they fail (never pass vacuously). The default tests (`vendor.rs`) read the committed subset.
 
+mod vendor_checks;
+
 use std::path::{Path, PathBuf};
 
 use fjm_dynamics::ModelError;
 use fjm_testkit::checks::consistent_dynamics;
 use fjm_testkit::fixtures::installed_example_robot_data;
 use fjm_urdf::{load_urdf, Robot, UrdfError};
+use vendor_checks::check_arm;
 
 fn load(dir: &Path, rel: &str) -> Robot {
     load_urdf(&dir.join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"))
@@ -32,7 +35,7 @@ fn every_urdf(dir: &Path) -> Vec<PathBuf> {
     files
 }
 
-/// (file, nv, number of mimic warnings, number of joints with a gear-ratio hint).
+/// (file, movable joints nb, movable mimic joints, number of joints with a gear-ratio hint).
 const FIXED_BASE_ARMS: &[(&str, usize, usize, usize)] = &[
     ("ur_description/urdf/ur5_robot.urdf", 6, 0, 6),
     ("ur_description/urdf/ur5_joint_limited_robot.urdf", 6, 0, 6),
@@ -55,19 +58,13 @@ const FIXED_BASE_ARMS: &[(&str, usize, usize, usize)] = &[
 #[ignore = "wider sweep: needs the installed example-robot-data package; run with --ignored"]
 fn sweep_fixed_base_vendor_arms_load_unchanged() {
     let dir = installed_example_robot_data();
-    for &(rel, nv, mimics, gears) in FIXED_BASE_ARMS {
-        let r = load(&dir, rel);
-        assert_eq!(r.model.nv(), nv, "{rel}: nv");
-        assert_eq!(r.joints.len(), nv, "{rel}: joint infos");
-        assert_eq!(r.drive_hints.len(), nv, "{rel}: drive hints");
-        let n_mimic = r.warnings.iter().filter(|w| w.contains("mimics")).count();
-        assert_eq!(n_mimic, mimics, "{rel}: mimic warnings {:?}", r.warnings);
-        assert_eq!(r.drive_hints.iter().filter(|h| h.gear_ratio.is_some()).count(), gears, "{rel}: gear hints");
-        assert!(r.model.moving_mass() > 0.0, "{rel}");
-        consistent_dynamics(&r.model, rel);
+    for &(rel, nb, mimics, gears) in FIXED_BASE_ARMS {
+        check_arm(&dir.join(rel), rel, nb, mimics, gears);
     }
 }
 
+/// Humanoids and quadrupeds whose files have no active floating joint load as fixed-base
+/// trees (root link welded to the world).
 #[test]
 #[ignore = "wider sweep: needs the installed example-robot-data package; run with --ignored"]
 fn sweep_legged_robots_without_a_floating_joint_load_fixed_base() {
