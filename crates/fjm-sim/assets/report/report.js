@@ -324,11 +324,28 @@ window.fjmReport = {
 // <pre id="fjm-selftest"> (for a headless browser's --dump-dom); #t=SECONDS just seeks.
 const h = new URLSearchParams(location.hash.slice(1));
 if (h.has('t')) seek(parseFloat(h.get('t')));
+function canvasStats(c) {
+  // Pixels that differ from the corner's (the background), and a hash of all of them.
+  const cv = document.createElement('canvas');
+  cv.width = c.width; cv.height = c.height;
+  const ctx = cv.getContext('2d');
+  ctx.drawImage(c, 0, 0);
+  const d = ctx.getImageData(0, 0, c.width, c.height).data;
+  let nonBackground = 0, hash = 0;
+  for (let i = 0; i < d.length; i += 4) {
+    if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 24) nonBackground++;
+    hash = (Math.imul(hash, 31) + d[i] + 7 * d[i + 1] + 13 * d[i + 2]) >>> 0;
+  }
+  return { width: c.width, height: c.height, non_background: nonBackground, hash };
+}
 if (h.has('selftest')) {
-  const out = { charts: charts.length, canvases: document.querySelectorAll('#views canvas').length, errors: null, steps: [] };
+  const out = { charts: charts.length, canvases: document.querySelectorAll('#views canvas').length, ready_ms: performance.now(), errors: null, steps: [] };
   for (const frac of [0, parseFloat(h.get('selftest'))]) {
     seek(frac * tEnd);
-    out.steps.push({ time: state.time, frames: window.fjmReport.frames(), poses: state.views.map((_, k) => bodyPoses(k)) });
+    out.steps.push({
+      time: state.time, frames: window.fjmReport.frames(), poses: state.views.map((_, k) => bodyPoses(k)),
+      pixels: state.views.map(v => canvasStats(v.renderer.domElement)),
+    });
   }
   out.errors = window.fjmErrors;
   const pre = document.createElement('pre');
