@@ -254,7 +254,7 @@ def configurations(ka, kb, rng):
     return out
 
 
-# Vendor meshes (tests/fixtures/meshes, read by coal through assimp): their convex hull at
+# Vendor meshes (tests/fixtures/example-robot-data/robots, read by coal through assimp): their convex hull at
 # rpy (0.1, -0.2, 0.3) against a ball of radius 0.02 at probe positions around it.
 MESHES = [
     ("tiago_description/meshes/arm/arm_4_collision.dae", (1.0, 1.0, 1.0), 0.08),
@@ -279,7 +279,7 @@ def mesh_cases():
     loader = coal.MeshLoader()
     out = []
     for rel, scale, size in MESHES:
-        bvh = loader.load(os.path.join(REPO, "tests", "fixtures", "meshes", rel), np.asarray(scale, dtype=float))
+        bvh = loader.load(os.path.join(REPO, "tests", "fixtures", "example-robot-data", "robots", rel), np.asarray(scale, dtype=float))
         pts = coal.StdVec_Vec3s()
         for i in range(bvh.num_vertices):
             pts.append(np.asarray(bvh.vertices(i), dtype=float))

@@ -42,7 +42,7 @@ gear_ratio = 100.0
 
 #[test]
 fn check_drives_reports_limit_sources_and_the_placeholder_ratio() {
-    let urdf = scratch("two.urdf", &two_link(false));
+    let urdf = scratch("two.urdf", two_link(false));
     let drives = scratch("two.drives.toml", DRIVES);
     let o = fjm(&["check", &s(&urdf), "--drives", &s(&drives)]);
     let (out, err) = (stdout(&o), stderr(&o));
@@ -56,7 +56,7 @@ fn check_drives_reports_limit_sources_and_the_placeholder_ratio() {
     assert!(warnings[0].contains("joint `elbow`") && warnings[0].contains("gear_ratio = 1"), "{err}");
 
     // Set in the file: no warning; "none": no limit, and said so.
-    let drives = scratch("two2.drives.toml", &format!("{DRIVES}[joints.elbow]\ngear_ratio = 1\ninput_limit = \"none\"\n"));
+    let drives = scratch("two2.drives.toml", format!("{DRIVES}[joints.elbow]\ngear_ratio = 1\ninput_limit = \"none\"\n"));
     let o = fjm(&["check", &s(&urdf), "--drives", &s(&drives)]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
@@ -65,7 +65,7 @@ fn check_drives_reports_limit_sources_and_the_placeholder_ratio() {
     assert!(elbow.contains("off in [joints.elbow]"), "{elbow}");
 
     // A group pattern that matches nothing: exit 2, one line naming the pattern.
-    let drives = scratch("two3.drives.toml", &format!("{DRIVES}[groups.wrist]\njoints = [\"wrist_*\"]\nstiffness = 1.0\n"));
+    let drives = scratch("two3.drives.toml", format!("{DRIVES}[groups.wrist]\njoints = [\"wrist_*\"]\nstiffness = 1.0\n"));
     let o = fjm(&["check", &s(&urdf), "--drives", &s(&drives)]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
@@ -74,8 +74,8 @@ fn check_drives_reports_limit_sources_and_the_placeholder_ratio() {
 
 #[test]
 fn repair_inertia_is_opt_in_on_every_robot_command() {
-    let urdf = scratch("bad.urdf", &two_link(true));
-    let drives = scratch("bad.drives.toml", &format!("{DRIVES}[joints.elbow]\ngear_ratio = 50.0\n"));
+    let urdf = scratch("bad.urdf", two_link(true));
+    let drives = scratch("bad.drives.toml", format!("{DRIVES}[joints.elbow]\ngear_ratio = 50.0\n"));
     let u = s(&urdf);
     let d = s(&drives);
     let commands: Vec<Vec<&str>> = vec![
@@ -105,8 +105,8 @@ fn repair_inertia_is_opt_in_on_every_robot_command() {
 
 #[test]
 fn scenario_key_repair_inertia() {
-    let urdf = scratch("sc.urdf", &two_link(true));
-    let drives = scratch("sc.drives.toml", &format!("{DRIVES}[joints.elbow]\ngear_ratio = 50.0\n"));
+    let urdf = scratch("sc.urdf", two_link(true));
+    let drives = scratch("sc.drives.toml", format!("{DRIVES}[joints.elbow]\ngear_ratio = 50.0\n"));
     let scenario = |repair: &str| {
         format!(
             r#"name = "repair"
@@ -131,12 +131,12 @@ plots = false
         )
     };
     let out_dir = std::env::temp_dir().join(format!("fjm-cli-robot-loading-{}-out", std::process::id()));
-    let strict = scratch("strict.toml", &scenario(""));
+    let strict = scratch("strict.toml", scenario(""));
     let o = fjm(&["run", &s(&strict), "--out", &s(&out_dir), "--quiet"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("robot.urdf") && stderr(&o).contains("link `arm`"), "{}", stderr(&o));
 
-    let repaired = scratch("repaired.toml", &scenario("repair_inertia = true"));
+    let repaired = scratch("repaired.toml", scenario("repair_inertia = true"));
     let o = fjm(&["run", &s(&repaired), "--out", &s(&out_dir), "--quiet"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let err = stderr(&o);

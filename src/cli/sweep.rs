@@ -65,6 +65,7 @@ pub fn sweep_error(e: SweepError) -> CliError {
 }
 
 /// Runs `fjm sweep`.
+#[allow(clippy::result_large_err)] // SweepError once per invocation
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let base = load(Some(&args.scenario))?;
     let params: Vec<SweepParam> = args.params.iter().map(|p| SweepParam::parse(p)).collect::<Result<_, _>>().map_err(sweep_error)?;

@@ -177,7 +177,7 @@ mod tests {
         let obj = "mtllib absent.mtl\nv 0 0 0\nv 0.5 0 0\nv 0 0.5 0\nv 0 0 0.5\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
         let v = read_vertices(obj.as_bytes(), "obj", Path::new("t.obj")).unwrap();
         assert!(v.len() >= 4, "{v:?}");
-        assert!(v.iter().any(|p| *p == [0.5, 0.0, 0.0]) && v.iter().any(|p| *p == [0.0, 0.0, 0.5]), "{v:?}");
+        assert!(v.contains(&[0.5, 0.0, 0.0]) && v.contains(&[0.0, 0.0, 0.5]), "{v:?}");
         assert!(read_vertices(b"<COLLADA", "dae", Path::new("t.dae")).is_err());
         assert!(read_vertices(b"v 0 0 0\nf 1 2 3\n", "obj", Path::new("t.obj")).is_err());
     }

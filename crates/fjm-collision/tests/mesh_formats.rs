@@ -1,6 +1,6 @@
 //! Collision meshes as vendors ship them: COLLADA (.dae) and OBJ besides STL, on real files
-//! of the PyPI package example-robot-data 6.0.0 committed under tests/fixtures/meshes (with
-//! their licences): the TIAGo arm link 4 collision mesh, shipped both as DAE and as STL, and
+//! of the PyPI package example-robot-data 6.0.0 committed under
+//! tests/fixtures/example-robot-data (with their licences): the TIAGo arm link 4 collision mesh, shipped both as DAE and as STL, and
 //! the quadruped's unit cube and sphere OBJ (which its URDF scales into a box and a ball).
 //! Each gives the clearances coal gives reading the same file with assimp (the TIAGo's DAE
 //! and STL are not the same geometry: the DAE reaches 76 mm further along −x); an OBJ cube
@@ -14,7 +14,7 @@ use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace};
 const TOL: f64 = 1e-9;
 
 fn meshes() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/meshes")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/example-robot-data/robots")
 }
 
 /// A robot whose base carries `geometry` and whose moving link carries a ball of radius 0.02
@@ -55,7 +55,7 @@ fn probes(r: f64) -> Vec<[f64; 3]> {
 #[test]
 fn dae_stl_and_obj_meshes_match_coal_reading_them_with_assimp() {
     let fx: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(meshes().join("../coal/signed_distance.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(meshes().join("../../coal/signed_distance.json")).unwrap()).unwrap();
     let mut formats = std::collections::BTreeSet::new();
     for m in fx["meshes"].as_array().unwrap() {
         let file = m["file"].as_str().unwrap();
@@ -70,7 +70,7 @@ fn dae_stl_and_obj_meshes_match_coal_reading_them_with_assimp() {
             contacts += usize::from(want <= 0.0);
             assert!((got - want).abs() < TOL, "{file}, ball at {p:?}: fjm {got}, coal {want}");
         }
-        assert!(contacts >= 4 && contacts < 28, "{file}: {contacts} contacts");
+        assert!((4..28).contains(&contacts), "{file}: {contacts} contacts");
         println!("{file}: largest difference to coal {worst:.2e} m over 28 positions ({contacts} in contact)");
     }
     assert_eq!(formats.into_iter().collect::<Vec<_>>(), ["dae", "obj", "stl"]);

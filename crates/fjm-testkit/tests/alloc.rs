@@ -36,7 +36,7 @@ fn counts_bytes_and_the_peak() {
 #[test]
 fn other_threads_are_not_counted() {
     let n = allocations(|| {
-        let h = std::thread::spawn(|| (0..100).map(|k| vec![0u8; k + 1]).count());
+        let h = std::thread::spawn(|| (0..100).map(|k| vec![0u8; k + 1]).collect::<Vec<_>>().len());
         std::hint::black_box(h.join().unwrap());
     });
     // Spawning allocates on this thread (the handle, the thread's name and result slots), but

@@ -373,6 +373,7 @@ fn float(v: &DeValue<'_>) -> Option<f64> {
 ///
 /// # Errors
 /// [`Error`], with [`ErrorKind::Syntax`] for text that is not TOML.
+#[allow(clippy::result_large_err)] // read once per file; the error carries the key path and location
 pub fn from_str<T: DeserializeOwned>(text: &str) -> Result<T, Error> {
     let doc = crate::document::parse(text).map_err(|e| {
         let location = e.location;
