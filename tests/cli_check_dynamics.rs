@@ -60,7 +60,8 @@ fn check_summary_shows_types_merged_mass_hints_and_warnings() {
     let out = stdout(&o);
     for needle in [
         "robot `tiny`",
-        "nv = 3",
+        // `fb` mimics `fa` and follows it (the loader's default): two degrees of freedom.
+        "nv = 2",
         "continuous",
         "prismatic (mimics fa)",
         "0 -1 0",
@@ -68,8 +69,7 @@ fn check_summary_shows_types_merged_mass_hints_and_warnings() {
         "1.750 (incl. camera)",
         "total moving mass: 1.950 kg",
         "swivel: gear ratio 120",
-        "warnings (1):",
-        "`fb` mimics `fa`",
+        "warnings: none",
     ] {
         assert!(out.contains(needle), "summary lacks `{needle}`:\n{out}");
     }

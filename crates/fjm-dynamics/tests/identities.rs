@@ -3,6 +3,7 @@
 
 use fjm_dynamics::random::{random_model, random_state, SplitMix64, Topology};
 use fjm_dynamics::{aba, bias, coriolis_matrix, crba, gravity, kinetic_energy, potential_energy, rnea, Model, Workspace};
+use fjm_testkit::tol::ulps;
 use nalgebra::{DMatrix, DVector};
 use num_dual::{Dual64, DualStruct};
 
@@ -20,9 +21,16 @@ fn mat(model: &Model<f64>) -> DMatrix<f64> {
     DMatrix::zeros(model.nv(), model.nv())
 }
 
-/// Tolerance scaled to the size of the quantity (Drake-style `k ε ‖M‖`).
+/// Rounding budget of two computations of one quantity, in ulps of its size: `K ε (1 + ‖x‖)`
+/// (Drake's `k ε ‖M‖`, `fjm_testkit::tol::ulps`). The worst measured on these models and
+/// states: 18 ulps (RNEA vs D q̈ + C q̇ + g), 25 (CRBA columns vs RNEA), 12 (Ḋ vs C + Cᵀ), 24
+/// (skew part), 10 for ABA relative to κ(D) ‖q̈‖; K = 1024 leaves a factor 40 for other
+/// platforms' libm and summation orders.
+const K: f64 = 1024.0;
+
+/// `K ε (1 + scale)`.
 fn tol(scale: f64) -> f64 {
-    1e-10 * (1.0 + scale)
+    ulps(K, scale)
 }
 
 #[test]
@@ -64,7 +72,13 @@ fn aba_inverts_rnea() {
             let mut back = vec![0.0; n];
             aba(&m, &mut ws, &q, &qd, &tau, &mut back);
             let err = DVector::from_column_slice(&back) - DVector::from_column_slice(&qdd);
-            assert!(err.norm() < tol(DVector::from_column_slice(&qdd).norm()) * 10.0, "{name}: |aba(rnea(q̈)) − q̈| = {:e}", err.norm());
+            // Forward dynamics solves with D: its error scales with the condition number κ(D).
+            let mut d = mat(&m);
+            crba(&m, &mut ws, &q, &mut d);
+            let ev = d.symmetric_eigenvalues();
+            let kappa = ev.max() / ev.min();
+            let scale = kappa * DVector::from_column_slice(&qdd).norm();
+            assert!(err.norm() < tol(scale), "{name}: |aba(rnea(q̈)) − q̈| = {:e} (κ(D) = {kappa:.1e})", err.norm());
         }
     }
 }

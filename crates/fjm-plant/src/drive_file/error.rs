@@ -276,4 +276,3 @@ pub enum DriveError {
         location: Option<Location>,
     },
 }
-
