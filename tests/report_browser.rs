@@ -94,7 +94,7 @@ fn the_report_renders_in_chromium_and_draws_fjms_poses() {
     let dom = headless(&exe, &dir.join("profile-dom"), &format!("{url}#selftest=0.5"), &["--dump-dom"]);
     eprintln!("browser: load, render and self-test in {:.2} s", t0.elapsed().as_secs_f64());
     let open = "<pre id=\"fjm-selftest\">";
-    let at = dom.find(open).unwrap_or_else(|| panic!("no self-test output; the page did not finish:\n{}", &dom[..dom.len().min(2000)]));
+    let at = dom.rfind(open).unwrap_or_else(|| panic!("no self-test output; the page did not finish:\n{}", &dom[..dom.len().min(2000)]));
     let end = at + dom[at..].find("</pre>").unwrap();
     let raw = dom[at + open.len()..end].replace("&quot;", "\"").replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&");
     let st: Value = serde_json::from_str(&raw).unwrap();
