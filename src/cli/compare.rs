@@ -25,7 +25,7 @@ use fjm_sim::output::{atomic_write, csv_field, fmt_f64, write_json};
 use fjm_sim::plot::{plot_compare, CompareRun};
 use fjm_sim::{execute, ControllerTables, ExecuteOptions, RunReport, Scenario, Status, CONTROLLER_NAMES};
 
-use super::run::{load, sim_error};
+use super::run::{load, sim_error, stop_flag, INTERRUPTED};
 use super::CliError;
 
 /// Arguments of `fjm compare`.
@@ -118,6 +118,8 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
             }
         }
     }
+    fjm_sim::output::check_out_dir(&dir).map_err(|e| CliError::input(format!("--out {e}")))?;
+    let stop = stop_flag();
     let mut reports = Vec::new();
     for (name, spec, gains) in specs {
         let mut sc = base.scenario.clone();
@@ -126,12 +128,19 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         sc.controllers = ControllerTables::default();
         let loaded = base.with_scenario(sc);
         let report =
-            execute(&loaded, &ExecuteOptions { out_dir: dir.join(&name), plots: Some(false), force: args.force }).map_err(|e| {
+            execute(&loaded, &ExecuteOptions { out_dir: dir.join(&name), plots: Some(false), force: args.force, stop: stop.clone() }).map_err(|e| {
                 let mut c = sim_error(e);
                 c.message = format!("controller `{name}`: {}", c.message);
                 c
             })?;
+        let interrupted = report.summary.status == Status::Interrupted;
         reports.push((name, report, gains));
+        if interrupted {
+            return Err(CliError {
+                message: format!("{}: interrupted; the runs so far are in {}", base.scenario.name, dir.display()),
+                code: INTERRUPTED,
+            });
+        }
     }
     // Table, CSV, JSON.
     let mut csv = ["controller", "status"].into_iter().chain(METRICS).chain(["gains"]).collect::<Vec<_>>().join(",");
@@ -151,7 +160,11 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
     );
     let mut json = Vec::new();
     for (name, r, gains) in &reports {
-        let status = if r.summary.status == Status::Ok { "ok" } else { "diverged" };
+        let status = match r.summary.status {
+            Status::Ok => "ok",
+            Status::Diverged => "diverged",
+            Status::Interrupted => "interrupted",
+        };
         let vals = row(r);
         let _ = write!(table, "  {:<13} {:>9}", name, status);
         for v in &vals {
@@ -173,7 +186,7 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
             .iter()
             .map(|(n, r, _)| CompareRun {
                 label: n.as_str(),
-                record: &r.record,
+                trace: &r.trace,
                 diverged_at: r.summary.error.as_ref().map(|e| e.divergence.time()),
             })
             .collect();

@@ -3,11 +3,16 @@
 //! Without a file it runs the embedded default, `scenarios/planar2_tracking.toml` (design
 //! note §3.2 case 1), with its robot paths resolved in this repository. Results go to `DIR`
 //! (default `out/<scenario name>/`): `trajectory.csv`, `summary.json` and the plots. Exit 0 on
-//! success, 2 for a bad scenario (nothing runs), 1 when the run diverges (the results computed
-//! up to then are written, `summary.json` says `"status": "diverged"`).
+//! success, 2 for a bad scenario or an `--out` that is a file or not writable (nothing runs),
+//! 1 when the run diverges (the results computed up to then are written, `summary.json` says
+//! `"status": "diverged"`), 130 when SIGINT or SIGTERM stops it (at the next sample; the
+//! results up to then are written with `"status": "interrupted"`). The results are written
+//! while the run proceeds into a hidden directory beside `DIR` and moved in at the end.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 use clap::Args;
 use fjm_sim::{execute, ExecuteOptions, LoadedScenario, SimError, Status, Summary};
@@ -56,13 +61,29 @@ pub fn load(path: Option<&Path>) -> Result<LoadedScenario, CliError> {
     Ok(loaded)
 }
 
-/// Maps a run error to its exit code: 2 for the scenario, 1 for writing.
+/// Maps a run error to its exit code: 2 for the scenario and the output directory, 1 for
+/// writing.
 pub fn sim_error(e: SimError) -> CliError {
     match e {
         SimError::Scenario(e) => CliError::input(e.to_string()),
         e @ SimError::Precheck(_) => CliError::input(e.to_string()),
+        SimError::OutDir(m) => CliError::input(format!("--out {m}")),
         other => CliError::failed(other.to_string()),
     }
+}
+
+/// The exit code of a run stopped by SIGINT or SIGTERM (128 + SIGINT, as shells report it).
+pub const INTERRUPTED: u8 = 130;
+
+/// A flag that SIGINT and SIGTERM set (the run loop reads it and stops at the next sample)
+/// instead of killing the process, so the partial results are written and no temporary file
+/// stays behind. `None` if the handlers cannot be installed (the signals then act as usual).
+pub fn stop_flag() -> Option<Arc<AtomicBool>> {
+    let flag = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, Arc::clone(&flag)).ok()?;
+    }
+    Some(flag)
 }
 
 fn num(v: f64) -> String {
@@ -88,6 +109,7 @@ pub fn table(s: &Summary, dir: &Path) -> String {
     let status = match s.status {
         Status::Ok => "ok".to_string(),
         Status::Diverged => format!("DIVERGED ({})", s.error.as_ref().map_or("", |e| e.message.as_str())),
+        Status::Interrupted => "INTERRUPTED (partial results)".to_string(),
     };
     let rate = 1.0 / s.clock.ts;
     let rate = if (rate - rate.round()).abs() < 1e-6 * rate { format!("{}", rate.round()) } else { num(rate) };
@@ -177,14 +199,24 @@ pub fn default_out(name: &str) -> PathBuf {
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let loaded = load(args.scenario.as_deref())?;
     let dir = args.out.clone().unwrap_or_else(|| default_out(&loaded.scenario.name));
-    let report = execute(&loaded, &ExecuteOptions { out_dir: dir.clone(), plots: args.no_plots.then_some(false), force: args.force })
-        .map_err(sim_error)?;
+    let opts = ExecuteOptions { out_dir: dir.clone(), plots: args.no_plots.then_some(false), force: args.force, stop: stop_flag() };
+    let report = execute(&loaded, &opts).map_err(sim_error)?;
     let s = &report.summary;
     if !args.quiet || s.status != Status::Ok {
         print!("{}", table(s, &dir));
     }
-    match &s.error {
-        None => Ok(()),
-        Some(e) => Err(CliError::failed(format!("{}: {}; results up to then in {}", s.name, e.message, dir.display()))),
+    match (&s.error, s.status) {
+        (Some(e), _) => Err(CliError::failed(format!("{}: {}; results up to then in {}", s.name, e.message, dir.display()))),
+        (None, Status::Interrupted) => Err(CliError {
+            message: format!(
+                "{}: interrupted at t = {} s ({} samples); results up to then in {}",
+                s.name,
+                num(s.metrics.duration),
+                s.metrics.samples,
+                dir.display()
+            ),
+            code: INTERRUPTED,
+        }),
+        (None, _) => Ok(()),
     }
 }

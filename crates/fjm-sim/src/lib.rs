@@ -7,7 +7,7 @@
 //! | [`scenario`] | scenario files (TOML, strict): robot, plant perturbation, disturbances, reference, initial state, controller, timing, output |
 //! | [`run`] | the sampled-data loop: controller at its rate with zero-order hold, RK4 plant at a finer fixed step |
 //! | [`metrics`] | RMS/max errors, input, chattering, reaching and settling times, adaptive estimates  |
-//! | [`output`] | `trajectory.csv`, `summary.json`, atomic writes |
+//! | [`output`] | `trajectory.csv` (streamed), `summary.json`, atomic writes, the staging directory of a run |
 //! | [`plot`] | PNG and SVG plots with min/max envelopes |
 //! | [`report`] | one scenario end to end |
 //! | [`controllers`] | the optional `[controllers.<name>]` tables: gains of `fjm compare`'s other controllers |
@@ -17,7 +17,7 @@
 //! ```no_run
 //! use fjm_sim::{execute, ExecuteOptions, LoadedScenario};
 //! let sc = LoadedScenario::from_path("scenarios/planar2_tracking.toml")?;
-//! let report = execute(&sc, &ExecuteOptions { out_dir: "out/planar2_tracking".into(), plots: Some(false), force: false })?;
+//! let report = execute(&sc, &ExecuteOptions { out_dir: "out/planar2_tracking".into(), plots: Some(false), force: false, ..Default::default() })?;
 //! println!("link RMS after the transient: {:?}", report.summary.metrics.link_error.rms_after_transient);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -39,12 +39,12 @@ mod spans;
 pub mod sweep;
 
 pub use controllers::{ControllerTables, CONTROLLER_NAMES};
-pub use metrics::{compute as compute_metrics, Column, ErrorStats, Estimate, Metrics, MetricsOptions, Reaching};
+pub use metrics::{compute as compute_metrics, Column, ErrorStats, Estimate, Metrics, MetricsAccumulator, MetricsOptions, Reaching};
 pub use precheck::{check_simulation, precheck, reference_configurations, Precheck};
 pub use report::{
     evaluate, evaluate_metrics, evaluate_with_collision, execute, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary,
 };
-pub use run::{Clock, Divergence, Record, RunResult, Simulation};
+pub use run::{Clock, Divergence, Outcome, Record, RunResult, Sample, SampleSink, Simulation};
 pub use scenario::{
     InitialSpec, LoadedScenario, MetricsSpec, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Scenario,
     ScenarioError, Timing,

@@ -28,7 +28,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::run::Record;
+use crate::run::{Record, Sample, SampleSink};
 
 /// Options of [`compute`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -704,6 +704,12 @@ pub fn total_variation_rate(t: &[f64], v: &[f64]) -> f64 {
         tv / span
     } else {
         0.0
+    }
+}
+
+impl SampleSink for MetricsAccumulator {
+    fn sample(&mut self, s: &Sample<'_>) {
+        self.push(s.t, s.x, s.x_des, s.u, s.diag, s.z);
     }
 }
 

@@ -23,10 +23,216 @@ use std::sync::OnceLock;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::run::Record;
+use crate::run::{Record, Sample, SampleSink};
 
 /// At most this many time buckets per series.
 pub const MAX_BUCKETS: usize = 1500;
+
+/// Buckets a [`PlotTrace`] holds before it merges neighbours (twice [`MAX_BUCKETS`]).
+const TRACE_BUCKETS: usize = 2 * MAX_BUCKETS;
+
+/// The min/max/mean envelopes of every plotted signal of a run, built sample by sample in
+/// memory independent of the run's length: at most `2 · MAX_BUCKETS` buckets of equal sample
+/// count per signal; when they are full, neighbours merge pairwise (exact minima, maxima and
+/// means) and a bucket holds twice as many samples. Feeds [`plot_trace`] and
+/// [`plot_compare`].
+///
+/// Signals: x (4n), x_des (4n), the applied input (n), the diagnostics, the internal states,
+/// the three error norms `‖e_q‖₂`, `‖r ∘ e_θ‖₂`, `‖e_q − r ∘ e_θ‖₂`, and `‖U‖₂`.
+#[derive(Clone, Debug)]
+pub struct PlotTrace {
+    layout: Record,
+    channels: usize,
+    per: usize,
+    in_last: usize,
+    samples: usize,
+    t: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    sum: Vec<f64>,
+    count: Vec<u32>,
+    scratch: Vec<f64>,
+}
+
+impl PlotTrace {
+    /// An empty trace for samples with the names of `layout` (a [`Record`], possibly without
+    /// samples). Allocates every buffer up front.
+    pub fn new(layout: &Record) -> Self {
+        let n = layout.n();
+        let channels = 9 * n + layout.diagnostic_names.len() + layout.internal_names.len() + 4;
+        let mut meta = layout.clone();
+        for v in [&mut meta.t, &mut meta.x, &mut meta.x_des, &mut meta.u, &mut meta.diag, &mut meta.z] {
+            *v = Vec::new();
+        }
+        Self {
+            layout: meta,
+            channels,
+            per: 1,
+            in_last: 0,
+            samples: 0,
+            t: Vec::with_capacity(TRACE_BUCKETS),
+            lo: Vec::with_capacity(TRACE_BUCKETS * channels),
+            hi: Vec::with_capacity(TRACE_BUCKETS * channels),
+            sum: Vec::with_capacity(TRACE_BUCKETS * channels),
+            count: Vec::with_capacity(TRACE_BUCKETS * channels),
+            scratch: vec![0.0; channels],
+        }
+    }
+
+    /// The trace of a whole record.
+    pub fn from_record(rec: &Record) -> Self {
+        let mut tr = Self::new(rec);
+        for k in 0..rec.len() {
+            tr.sample(&Sample { k, t: rec.t[k], x: rec.x(k), x_des: rec.x_des(k), u: rec.u(k), diag: rec.diag(k), z: rec.z(k) });
+        }
+        tr
+    }
+
+    /// The names and plant constants (a [`Record`] without samples).
+    pub fn layout(&self) -> &Record {
+        &self.layout
+    }
+
+    /// Samples seen.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// True before the first sample.
+    pub fn is_empty(&self) -> bool {
+        self.samples == 0
+    }
+
+    fn merge_pairs(&mut self) {
+        let c = self.channels;
+        let buckets = self.t.len();
+        for b in 0..buckets / 2 {
+            let (i, j) = (2 * b, 2 * b + 1);
+            self.t[b] = self.t[i];
+            for ch in 0..c {
+                let (a, d, o) = (i * c + ch, j * c + ch, b * c + ch);
+                let (lo, hi) = (self.lo[a].min(self.lo[d]), self.hi[a].max(self.hi[d]));
+                let (sum, count) = (self.sum[a] + self.sum[d], self.count[a] + self.count[d]);
+                self.lo[o] = lo;
+                self.hi[o] = hi;
+                self.sum[o] = sum;
+                self.count[o] = count;
+            }
+        }
+        self.t.truncate(buckets / 2);
+        for v in [&mut self.lo, &mut self.hi, &mut self.sum] {
+            v.truncate(buckets / 2 * c);
+        }
+        self.count.truncate(buckets / 2 * c);
+        self.per *= 2;
+    }
+
+    /// The envelope of channel `c`.
+    fn envelope(&self, c: usize) -> Envelope {
+        let mut e = Envelope { per_bucket: self.per, ..Default::default() };
+        for b in 0..self.t.len() {
+            let o = b * self.channels + c;
+            if self.count[o] > 0 {
+                e.t.push(self.t[b]);
+                e.lo.push(self.lo[o]);
+                e.hi.push(self.hi[o]);
+                e.mid.push(self.sum[o] / f64::from(self.count[o]));
+            }
+        }
+        e
+    }
+
+    fn n(&self) -> usize {
+        self.layout.n()
+    }
+
+    /// Envelope of state component j (of 4n).
+    pub fn x(&self, j: usize) -> Envelope {
+        self.envelope(j)
+    }
+
+    /// Envelope of desired-state component j (of 4n).
+    pub fn x_des(&self, j: usize) -> Envelope {
+        self.envelope(4 * self.n() + j)
+    }
+
+    /// Envelope of the applied input of joint i.
+    pub fn u(&self, i: usize) -> Envelope {
+        self.envelope(8 * self.n() + i)
+    }
+
+    /// Envelope of diagnostic j.
+    pub fn diag(&self, j: usize) -> Envelope {
+        self.envelope(9 * self.n() + j)
+    }
+
+    /// Envelope of internal state j.
+    pub fn z(&self, j: usize) -> Envelope {
+        self.envelope(9 * self.n() + self.layout.diagnostic_names.len() + j)
+    }
+
+    /// Envelope of error norm `which`: 0 `‖e_q‖₂`, 1 `‖r ∘ e_θ‖₂`, 2 deflection.
+    pub fn error_norm(&self, which: usize) -> Envelope {
+        self.envelope(self.channels - 4 + which)
+    }
+
+    /// Envelope of `‖U‖₂`.
+    pub fn input_norm(&self) -> Envelope {
+        self.envelope(self.channels - 1)
+    }
+}
+
+impl SampleSink for PlotTrace {
+    fn sample(&mut self, s: &Sample<'_>) {
+        let n = self.n();
+        let c = self.channels;
+        let r = &self.layout.reduction;
+        let v = &mut self.scratch;
+        v[..4 * n].copy_from_slice(s.x);
+        v[4 * n..8 * n].copy_from_slice(s.x_des);
+        v[8 * n..9 * n].copy_from_slice(s.u);
+        let nd = s.diag.len();
+        v[9 * n..9 * n + nd].copy_from_slice(s.diag);
+        v[9 * n + nd..9 * n + nd + s.z.len()].copy_from_slice(s.z);
+        let (mut a, mut b, mut d, mut e) = (0.0, 0.0, 0.0, 0.0);
+        for i in 0..n {
+            let eq = s.x[i] - s.x_des[i];
+            let et = r[i] * (s.x[n + i] - s.x_des[n + i]);
+            a += eq * eq;
+            b += et * et;
+            d += (eq - et) * (eq - et);
+            e += s.u[i] * s.u[i];
+        }
+        v[c - 4] = a.sqrt();
+        v[c - 3] = b.sqrt();
+        v[c - 2] = d.sqrt();
+        v[c - 1] = e.sqrt();
+        if self.t.is_empty() || self.in_last == self.per {
+            if self.t.len() == TRACE_BUCKETS {
+                // Every bucket is full: after the merge too, so a new one starts.
+                self.merge_pairs();
+            }
+            self.t.push(s.t);
+            self.lo.extend(std::iter::repeat_n(f64::INFINITY, c));
+            self.hi.extend(std::iter::repeat_n(f64::NEG_INFINITY, c));
+            self.sum.extend(std::iter::repeat_n(0.0, c));
+            self.count.extend(std::iter::repeat_n(0, c));
+            self.in_last = 0;
+        }
+        let base = (self.t.len() - 1) * c;
+        for (ch, &x) in self.scratch.iter().enumerate() {
+            if x.is_finite() {
+                let o = base + ch;
+                self.lo[o] = self.lo[o].min(x);
+                self.hi[o] = self.hi[o].max(x);
+                self.sum[o] += x;
+                self.count[o] += 1;
+            }
+        }
+        self.in_last += 1;
+        self.samples += 1;
+    }
+}
 
 /// A plot that could not be drawn.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -246,10 +452,6 @@ const PALETTE: [RGBColor; 8] = [
 ];
 const REF: RGBColor = RGBColor(0, 0, 0);
 
-fn column(rec: &Record, f: impl Fn(usize) -> f64) -> Vec<f64> {
-    (0..rec.len()).map(f).collect()
-}
-
 fn pe<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
     move |e| PlotError { path: path.to_path_buf(), message: e.to_string() }
 }
@@ -417,32 +619,6 @@ fn write_per_joint(dir: &Path, stem: &str, title: &str, panels: &[Panel], files:
     Ok(())
 }
 
-fn env(rec: &Record, f: impl Fn(usize) -> f64) -> Envelope {
-    Envelope::new(&rec.t, &column(rec, f), MAX_BUCKETS)
-}
-
-/// The error norms of a record: `‖e_q‖₂`, `‖r ∘ e_θ‖₂`, `‖e_q − r ∘ e_θ‖₂` per sample.
-fn error_norms(rec: &Record) -> [Vec<f64>; 3] {
-    let n = rec.n();
-    let r = &rec.reduction;
-    let mut out = [Vec::with_capacity(rec.len()), Vec::with_capacity(rec.len()), Vec::with_capacity(rec.len())];
-    for k in 0..rec.len() {
-        let (x, xd) = (rec.x(k), rec.x_des(k));
-        let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
-        for i in 0..n {
-            let eq = x[i] - xd[i];
-            let et = r[i] * (x[n + i] - xd[n + i]);
-            a += eq * eq;
-            b += et * et;
-            c += (eq - et) * (eq - et);
-        }
-        out[0].push(a.sqrt());
-        out[1].push(b.sqrt());
-        out[2].push(c.sqrt());
-    }
-    out
-}
-
 fn log_floor(vals: &[&[f64]]) -> f64 {
     let max = vals.iter().flat_map(|v| v.iter()).cloned().filter(|v| v.is_finite()).fold(0.0f64, f64::max);
     let min_pos = vals.iter().flat_map(|v| v.iter()).cloned().filter(|v| v.is_finite() && *v > 0.0).fold(f64::INFINITY, f64::min);
@@ -462,22 +638,34 @@ fn log_floor(vals: &[&[f64]]) -> f64 {
 /// # Errors
 /// [`PlotError`] naming the file.
 pub fn plot_run(dir: &Path, rec: &Record, title: &str) -> Result<Vec<PathBuf>, PlotError> {
+    plot_trace(dir, &PlotTrace::from_record(rec), title)
+}
+
+/// The (time, value) points of an envelope's minima and maxima.
+fn points(e: &Envelope) -> (Vec<f64>, Vec<f64>) {
+    let t = e.t.iter().flat_map(|&t| [t, t]).collect();
+    let v = e.lo.iter().zip(&e.hi).flat_map(|(&a, &b)| [a, b]).collect();
+    (t, v)
+}
+
+/// [`plot_run`] from a [`PlotTrace`] (what `fjm run` builds while it runs).
+///
+/// # Errors
+/// [`PlotError`] naming the file.
+pub fn plot_trace(dir: &Path, tr: &PlotTrace, title: &str) -> Result<Vec<PathBuf>, PlotError> {
     let mut files = Vec::new();
-    if rec.is_empty() {
+    if tr.is_empty() {
         return Ok(files);
     }
+    let rec = tr.layout();
     let n = rec.n();
-    let nx = 4 * n;
     let joint = |i: usize| rec.joint_names[i].clone();
     let links: Vec<Panel> = (0..n)
         .map(|i| Panel {
             title: format!("link angle {}", joint(i)),
             y_desc: "q [rad]".into(),
             log: false,
-            series: vec![
-                Series::new(format!("q_{}", joint(i)), PALETTE[0], env(rec, |k| rec.x[k * nx + i])),
-                Series::reference(env(rec, |k| rec.x_des[k * nx + i])),
-            ],
+            series: vec![Series::new(format!("q_{}", joint(i)), PALETTE[0], tr.x(i)), Series::reference(tr.x_des(i))],
             y_range: None,
         })
         .collect();
@@ -487,17 +675,13 @@ pub fn plot_run(dir: &Path, rec: &Record, title: &str) -> Result<Vec<PathBuf>, P
             title: format!("motor angle {} (motor side, r = {})", joint(i), rec.reduction[i]),
             y_desc: "θm [rad]".into(),
             log: false,
-            series: vec![
-                Series::new(format!("thm_{}", joint(i)), PALETTE[1], env(rec, |k| rec.x[k * nx + n + i])),
-                Series::reference(env(rec, |k| rec.x_des[k * nx + n + i])),
-            ],
+            series: vec![Series::new(format!("thm_{}", joint(i)), PALETTE[1], tr.x(n + i)), Series::reference(tr.x_des(n + i))],
             y_range: None,
         })
         .collect();
     write_per_joint(dir, "motors", &format!("{title}: motor angles"), &motors, &mut files)?;
     let sl = rec.sliding_indices();
     if !sl.is_empty() {
-        let m = rec.diagnostic_names.len();
         let panel = Panel {
             title: "sliding variables".into(),
             y_desc: "s [rad/s]".into(),
@@ -505,13 +689,12 @@ pub fn plot_run(dir: &Path, rec: &Record, title: &str) -> Result<Vec<PathBuf>, P
             series: sl
                 .iter()
                 .enumerate()
-                .map(|(c, &j)| Series::new(rec.diagnostic_names[j].clone(), PALETTE[c % PALETTE.len()], env(rec, |k| rec.diag[k * m + j])))
+                .map(|(c, &j)| Series::new(rec.diagnostic_names[j].clone(), PALETTE[c % PALETTE.len()], tr.diag(j)))
                 .collect(),
             y_range: None,
         };
         write_figure(dir, "sliding", &format!("{title}: sliding variables"), &[panel], &mut files)?;
     }
-    let nz = rec.internal_names.len();
     let est: Vec<usize> = rec
         .internal_names
         .iter()
@@ -527,9 +710,7 @@ pub fn plot_run(dir: &Path, rec: &Record, title: &str) -> Result<Vec<PathBuf>, P
             series: est
                 .iter()
                 .enumerate()
-                .map(|(c, &j)| {
-                    Series::new(rec.internal_names[j].clone(), PALETTE[(c + 2) % PALETTE.len()], env(rec, |k| rec.z[k * nz + j]))
-                })
+                .map(|(c, &j)| Series::new(rec.internal_names[j].clone(), PALETTE[(c + 2) % PALETTE.len()], tr.z(j)))
                 .collect(),
             y_range: None,
         };
@@ -537,30 +718,31 @@ pub fn plot_run(dir: &Path, rec: &Record, title: &str) -> Result<Vec<PathBuf>, P
     }
     let inputs: Vec<Panel> = (0..n)
         .map(|i| {
-            let u = column(rec, |k| rec.u[k * n + i]);
-            let range = robust_range(&rec.t, &u);
+            let u = tr.u(i);
+            let (t, v) = points(&u);
+            let range = robust_range(&t, &v);
             let clip = range.and_then(|r| r.clipped).map(|(v, t)| format!(" (start clipped: {} at t = {} s)", short(v), short(t)));
             Panel {
                 title: format!("input {}{}", joint(i), clip.unwrap_or_default()),
                 y_desc: format!("U [{}]", rec.input_units.get(i).map_or("", String::as_str)),
                 log: false,
-                series: vec![Series::new(format!("u_{}", joint(i)), PALETTE[3], Envelope::new(&rec.t, &u, MAX_BUCKETS))],
+                series: vec![Series::new(format!("u_{}", joint(i)), PALETTE[3], u)],
                 y_range: range.map(|r| (r.lo, r.hi)),
             }
         })
         .collect();
     write_per_joint(dir, "input", &format!("{title}: control input (min/max envelope)"), &inputs, &mut files)?;
-    let [eq, et, ed] = error_norms(rec);
-    let floor = log_floor(&[&eq, &et, &ed]);
+    let [eq, et, ed] = [tr.error_norm(0), tr.error_norm(1), tr.error_norm(2)];
+    let floor = log_floor(&[&eq.lo, &eq.hi, &et.lo, &et.hi, &ed.lo, &ed.hi]);
     let lg = log10_floor(floor);
     let panel = Panel {
         title: "tracking errors (link side)".into(),
         y_desc: "error [rad], log10".into(),
         log: true,
         series: vec![
-            Series::new("‖q − q_d‖", PALETTE[0], Envelope::new(&rec.t, &eq, MAX_BUCKETS).map(&lg)),
-            Series::new("‖r(θm − θm_d)‖", PALETTE[1], Envelope::new(&rec.t, &et, MAX_BUCKETS).map(&lg)),
-            Series::new("deflection error", PALETTE[2], Envelope::new(&rec.t, &ed, MAX_BUCKETS).map(&lg)),
+            Series::new("‖q − q_d‖", PALETTE[0], eq.map(&lg)),
+            Series::new("‖r(θm − θm_d)‖", PALETTE[1], et.map(&lg)),
+            Series::new("deflection error", PALETTE[2], ed.map(&lg)),
         ],
         y_range: None,
     };
@@ -568,13 +750,28 @@ pub fn plot_run(dir: &Path, rec: &Record, title: &str) -> Result<Vec<PathBuf>, P
     Ok(files)
 }
 
+/// The buckets of an envelope whose values are all finite and not absurd.
+fn sane(e: &Envelope) -> Envelope {
+    let ok = |v: f64| v.abs() <= ABSURD;
+    let mut out = Envelope { per_bucket: e.per_bucket, ..Default::default() };
+    for b in 0..e.t.len() {
+        if ok(e.lo[b]) && ok(e.hi[b]) && ok(e.mid[b]) {
+            out.t.push(e.t[b]);
+            out.lo.push(e.lo[b]);
+            out.hi.push(e.hi[b]);
+            out.mid.push(e.mid[b]);
+        }
+    }
+    out
+}
+
 /// One run of [`plot_compare`].
 #[derive(Clone, Copy, Debug)]
 pub struct CompareRun<'a> {
     /// Legend label (the controller name).
     pub label: &'a str,
-    /// Its samples (up to the divergence when it diverged).
-    pub record: &'a Record,
+    /// Its samples (up to the divergence when it diverged), as envelopes.
+    pub trace: &'a PlotTrace,
     /// When it diverged ([`crate::Divergence::time`]), if it did.
     pub diverged_at: Option<f64>,
 }
@@ -592,7 +789,7 @@ pub struct CompareRun<'a> {
 /// [`PlotError`] naming the file.
 pub fn plot_compare(dir: &Path, runs: &[CompareRun<'_>], title: &str) -> Result<Vec<PathBuf>, PlotError> {
     let mut files = Vec::new();
-    let runs: Vec<&CompareRun> = runs.iter().filter(|r| !r.record.is_empty()).collect();
+    let runs: Vec<&CompareRun> = runs.iter().filter(|r| !r.trace.is_empty()).collect();
     if runs.is_empty() {
         return Ok(files);
     }
@@ -602,11 +799,14 @@ pub fn plot_compare(dir: &Path, runs: &[CompareRun<'_>], title: &str) -> Result<
         Some(t) => format!("{} (diverged at t = {} s)", r.label, short(t)),
         None => r.label.to_string(),
     };
-    let norms: Vec<[Vec<f64>; 3]> = runs.iter().map(|r| error_norms(r.record)).collect();
-    let finite = |v: &[f64]| v.iter().map(|&x| if x.abs() <= ABSURD { x } else { f64::NAN }).collect::<Vec<f64>>();
-    let norms: Vec<[Vec<f64>; 3]> = norms.iter().map(|[a, b, c]| [finite(a), finite(b), finite(c)]).collect();
-    let floor_of: Vec<&[f64]> =
-        runs.iter().zip(&norms).filter(|(r, _)| ranging(r)).flat_map(|(_, a)| [a[0].as_slice(), a[2].as_slice()]).collect();
+    let norms: Vec<[Envelope; 3]> =
+        runs.iter().map(|r| [sane(&r.trace.error_norm(0)), sane(&r.trace.error_norm(1)), sane(&r.trace.error_norm(2))]).collect();
+    let floor_of: Vec<&[f64]> = runs
+        .iter()
+        .zip(&norms)
+        .filter(|(r, _)| ranging(r))
+        .flat_map(|(_, a)| [a[0].lo.as_slice(), a[0].hi.as_slice(), a[2].lo.as_slice(), a[2].hi.as_slice()])
+        .collect();
     let lg = log10_floor(log_floor(&floor_of));
     let mk = |which: usize, name: &str| Panel {
         title: name.into(),
@@ -619,7 +819,7 @@ pub fn plot_compare(dir: &Path, runs: &[CompareRun<'_>], title: &str) -> Result<
             .map(|(c, (r, nm))| Series {
                 ranging: ranging(r),
                 diverged_at: r.diverged_at,
-                ..Series::new(label(r), PALETTE[c % PALETTE.len()], Envelope::new(&r.record.t, &nm[which], MAX_BUCKETS).map(&lg))
+                ..Series::new(label(r), PALETTE[c % PALETTE.len()], nm[which].map(&lg))
             })
             .collect(),
         y_range: None,
@@ -636,18 +836,17 @@ pub fn plot_compare(dir: &Path, runs: &[CompareRun<'_>], title: &str) -> Result<
         .iter()
         .enumerate()
         .map(|(c, r)| {
-            let rec = r.record;
-            let n = rec.n();
-            let v: Vec<f64> = (0..rec.len()).map(|k| rec.u[k * n..(k + 1) * n].iter().map(|a| a * a).sum::<f64>().sqrt()).collect();
+            let env = r.trace.input_norm();
+            let (t, v) = points(&env);
             if ranging(r) {
-                if let Some(rr) = robust_range(&rec.t, &v) {
+                if let Some(rr) = robust_range(&t, &v) {
                     y_range = Some(y_range.map_or((rr.lo, rr.hi), |(lo, hi)| (lo.min(rr.lo), hi.max(rr.hi))));
                 }
             }
             Series {
                 ranging: ranging(r),
                 diverged_at: r.diverged_at,
-                ..Series::new(label(r), PALETTE[c % PALETTE.len()], Envelope::new(&rec.t, &v, MAX_BUCKETS))
+                ..Series::new(label(r), PALETTE[c % PALETTE.len()], env)
             }
         })
         .collect();
@@ -817,15 +1016,15 @@ mod tests {
         bad.x[last] = f64::INFINITY;
         *bad.u.last_mut().unwrap() = f64::NAN;
         let runs = [
-            CompareRun { label: "good", record: &good, diverged_at: None },
-            CompareRun { label: "bad", record: &bad, diverged_at: Some(0.12) },
+            CompareRun { label: "good", trace: &PlotTrace::from_record(&good), diverged_at: None },
+            CompareRun { label: "bad", trace: &PlotTrace::from_record(&bad), diverged_at: Some(0.12) },
         ];
         let files = plot_compare(&dir, &runs, "cmp").unwrap();
         for f in ["compare_errors.png", "compare_errors.svg", "compare_input.png", "compare_input.svg"] {
             assert!(files.contains(&dir.join(f)) && dir.join(f).metadata().unwrap().len() > 1000, "{f}");
         }
         // Every run diverged: still drawn.
-        let runs = [CompareRun { label: "bad", record: &bad, diverged_at: Some(0.12) }];
+        let runs = [CompareRun { label: "bad", trace: &PlotTrace::from_record(&bad), diverged_at: Some(0.12) }];
         let all = dir.join("all");
         std::fs::create_dir_all(&all).unwrap();
         assert_eq!(plot_compare(&all, &runs, "cmp").unwrap().len(), 4);

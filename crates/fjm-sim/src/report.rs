@@ -1,19 +1,21 @@
 //! One scenario end to end: build, run, metrics, `trajectory.csv`, `summary.json`, plots.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
 use crate::collision::CollisionSummary;
-use crate::metrics::{compute, Metrics, MetricsOptions};
-use crate::output::{write_json, write_trajectory};
-use crate::plot::{plot_run, PlotError};
+use crate::metrics::{compute, Metrics, MetricsAccumulator, MetricsOptions};
+use crate::output::{check_out_dir, write_json, Staging, TrajectoryWriter};
+use crate::plot::{plot_trace, PlotError, PlotTrace};
 use crate::precheck::{precheck_built, Precheck};
 use crate::run::{Clock, Divergence, Record, Simulation};
 use crate::scenario::{LoadedScenario, Scenario, ScenarioError};
 
-/// `"ok"` or `"diverged"`.
+/// `"ok"`, `"diverged"` or `"interrupted"`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
@@ -21,6 +23,9 @@ pub enum Status {
     Ok,
     /// It stopped early on a non-finite value.
     Diverged,
+    /// It was stopped early on request (SIGINT/SIGTERM in `fjm run`); the results are those
+    /// up to then.
+    Interrupted,
 }
 
 /// Why a run stopped, as written to `summary.json`.
@@ -64,7 +69,7 @@ pub struct Predictions {
 /// `summary.json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
-    /// `ok` or `diverged`.
+    /// `ok`, `diverged` or `interrupted`.
     pub status: Status,
     /// The failure, when diverged.
     pub error: Option<FailureInfo>,
@@ -105,6 +110,9 @@ pub enum SimError {
     /// Output could not be written.
     #[error("cannot write results: {0}")]
     Io(String),
+    /// The output directory cannot be used (exit code 2; checked before any work).
+    #[error("{0}")]
+    OutDir(String),
     /// A plot could not be drawn.
     #[error(transparent)]
     Plot(#[from] PlotError),
@@ -123,6 +131,9 @@ pub struct ExecuteOptions {
     pub plots: Option<bool>,
     /// Run even when the pre-run check refuses the design.
     pub force: bool,
+    /// When set (e.g. by a SIGINT handler), the run stops after the current sample and its
+    /// results so far are written with status `interrupted`.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// A finished run with its outputs.
@@ -130,8 +141,8 @@ pub struct ExecuteOptions {
 pub struct RunReport {
     /// What `summary.json` says.
     pub summary: Summary,
-    /// Every control sample.
-    pub record: Record,
+    /// The envelopes of every signal (for overlays such as `fjm compare`'s).
+    pub trace: PlotTrace,
     /// Files written (absolute or as given by the output directory).
     pub files: Vec<PathBuf>,
 }
@@ -161,7 +172,11 @@ pub fn evaluate(loaded: &LoadedScenario) -> Result<(Record, Metrics, Option<Dive
 /// # Errors
 /// [`ScenarioError`] when it cannot be built.
 pub fn evaluate_metrics(loaded: &LoadedScenario) -> Result<(Metrics, Option<Divergence>), ScenarioError> {
-    evaluate_with_collision(loaded).map(|e| (e.metrics, e.divergence))
+    let mut sim = loaded.build()?;
+    let mut monitor = loaded.collision_monitor()?;
+    let mut acc = MetricsAccumulator::new(&sim.layout(), &metrics_options(&loaded.scenario), None);
+    let outcome = sim.run_into(monitor.as_mut(), &mut acc, None);
+    Ok((acc.metrics(), outcome.divergence))
 }
 
 /// What [`evaluate_with_collision`] returns.
@@ -206,29 +221,34 @@ fn evaluate_built(loaded: &LoadedScenario, mut sim: Simulation) -> Result<Evalua
     })
 }
 
+/// The weights of the state error in the RAFSMC's convergence-time prediction: the motor
+/// components scaled by r with `consistent_units` (`None` for other controllers).
+fn prediction_scale(sc: &Scenario, layout: &Record) -> Option<Vec<f64>> {
+    let fjm_control::ControllerSpec::Rafsmc(cfg) = &sc.controller else { return None };
+    let n = layout.n();
+    Some((0..4 * n).map(|j| if cfg.consistent_units && matches!(j / n, 1 | 3) { layout.reduction[j % n] } else { 1.0 }).collect())
+}
+
+/// The RAFSMC predictions from the metrics accumulated with [`prediction_scale`]'s weights
+/// (`None` for other controllers or without samples).
+fn predictions_of(sc: &Scenario, acc: &MetricsAccumulator, m: &Metrics) -> Option<Predictions> {
+    let fjm_control::ControllerSpec::Rafsmc(cfg) = &sc.controller else { return None };
+    let s0 = acc.initial_sliding_norm()?;
+    let reaching_time_bound = (1.0 + cfg.mu * s0 / cfg.rho).ln() / cfg.mu;
+    let t_r = m.sliding.and_then(|r| r.reaching_time);
+    let error_convergence_time = t_r
+        .and(acc.error_at_reaching())
+        .map(|e| (e.powf(1.0 - cfg.gamma) + 1.0).ln() / (cfg.k * (1.0 - cfg.gamma)));
+    Some(Predictions { reaching_time_bound, error_convergence_time, final_time: t_r.zip(error_convergence_time).map(|(a, b)| a + b) })
+}
+
 /// The RAFSMC predictions for a record (`None` for other controllers).
 pub fn predictions(sc: &Scenario, rec: &Record, m: &Metrics) -> Option<Predictions> {
-    let fjm_control::ControllerSpec::Rafsmc(cfg) = &sc.controller else { return None };
-    let sl = rec.sliding_indices();
-    if rec.is_empty() || sl.is_empty() {
-        return None;
+    let mut acc = MetricsAccumulator::new(rec, &metrics_options(sc), prediction_scale(sc, rec));
+    for k in 0..rec.len() {
+        acc.push(rec.t[k], rec.x(k), rec.x_des(k), rec.u(k), rec.diag(k), rec.z(k));
     }
-    let s0 = sl.iter().map(|&i| rec.diag(0)[i].powi(2)).sum::<f64>().sqrt();
-    let reaching_time_bound = (1.0 + cfg.mu * s0 / cfg.rho).ln() / cfg.mu;
-    let n = rec.n();
-    let t_r = m.sliding.and_then(|r| r.reaching_time);
-    let error_convergence_time = t_r.map(|tr| {
-        let k = rec.t.iter().position(|&t| t >= tr).unwrap_or(rec.len() - 1);
-        let (x, xd) = (rec.x(k), rec.x_des(k));
-        let e2: f64 = (0..4 * n)
-            .map(|j| {
-                let scale = if cfg.consistent_units && matches!(j / n, 1 | 3) { rec.reduction[j % n] } else { 1.0 };
-                (scale * (x[j] - xd[j])).powi(2)
-            })
-            .sum();
-        (e2.sqrt().powf(1.0 - cfg.gamma) + 1.0).ln() / (cfg.k * (1.0 - cfg.gamma))
-    });
-    Some(Predictions { reaching_time_bound, error_convergence_time, final_time: t_r.zip(error_convergence_time).map(|(a, b)| a + b) })
+    predictions_of(sc, &acc, m)
 }
 
 fn rel(dir: &Path, p: &Path) -> String {
@@ -236,52 +256,73 @@ fn rel(dir: &Path, p: &Path) -> String {
 }
 
 /// Builds, runs and writes one scenario into `opts.out_dir`: `trajectory.csv`,
-/// `summary.json` and (unless disabled) the plots. A diverged run still writes everything it
-/// computed; its summary says `status: "diverged"`.
+/// `summary.json` and (unless disabled) the plots. The output directory is checked first
+/// (before anything is built); the results are written while the run proceeds into a
+/// [`Staging`] directory beside it and moved into place at the end, so memory does not grow
+/// with the run's length and the directory never mixes two runs. A diverged or interrupted
+/// run still writes everything it computed; its summary says `status: "diverged"` or
+/// `"interrupted"`.
 ///
 /// # Errors
-/// [`SimError::Scenario`] before anything runs; [`SimError::Io`] or [`SimError::Plot`] if
-/// the results cannot be written.
+/// [`SimError::OutDir`] or [`SimError::Scenario`] before anything runs; [`SimError::Io`] or
+/// [`SimError::Plot`] if the results cannot be written (nothing is left behind then).
 pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunReport, SimError> {
     let sc = &loaded.scenario;
+    let dir = &opts.out_dir;
+    check_out_dir(dir).map_err(|e| SimError::OutDir(e.to_string()))?;
     let mut sim = loaded.build()?;
     let pre = precheck_built(loaded, &mut sim)?;
     if !pre.passed() && !opts.force {
         return Err(SimError::Precheck(Box::new(pre)));
     }
-    let Evaluation { record, metrics, divergence, clock, wall_time_s: wall, collision } = evaluate_built(loaded, sim)?;
-    let dir = &opts.out_dir;
-    std::fs::create_dir_all(dir).map_err(|e| SimError::Io(format!("{}: {e}", dir.display())))?;
     let io = |e: std::io::Error| SimError::Io(e.to_string());
-    let mut files = vec![write_trajectory(dir, &record, sc.output.decimate).map_err(io)?];
+    let staging = Staging::new(dir).map_err(io)?;
+    let layout = sim.layout();
+    let mut trajectory = TrajectoryWriter::create(&staging.path().join("trajectory.csv"), &layout, sc.output.decimate).map_err(io)?;
+    let mut acc = MetricsAccumulator::new(&layout, &metrics_options(sc), prediction_scale(sc, &layout));
+    let mut trace = PlotTrace::new(&layout);
+    let mut monitor = loaded.collision_monitor()?;
+    let start = Instant::now();
+    let outcome = sim.run_into(monitor.as_mut(), &mut (&mut trajectory, &mut (&mut acc, &mut trace)), opts.stop.as_deref());
+    let wall = start.elapsed().as_secs_f64();
+    trajectory.finish().map_err(io)?;
+    let metrics = acc.metrics();
+    let mut names = vec!["trajectory.csv".to_string()];
     if opts.plots.unwrap_or(sc.output.plots) {
-        files.extend(plot_run(dir, &record, &sc.name)?);
+        let plots = plot_trace(staging.path(), &trace, &sc.name)?;
+        names.extend(plots.iter().map(|p| rel(staging.path(), p)));
     }
-    let summary_path = dir.join("summary.json");
-    files.push(summary_path.clone());
-    let predictions = predictions(sc, &record, &metrics);
+    names.push("summary.json".into());
+    let status = if outcome.divergence.is_some() {
+        Status::Diverged
+    } else if outcome.interrupted {
+        Status::Interrupted
+    } else {
+        Status::Ok
+    };
     let summary = Summary {
-        predictions,
-        collision,
+        predictions: predictions_of(sc, &acc, &metrics),
+        collision: monitor.map(|m| m.summary()),
         precheck: Some(pre),
-        status: if divergence.is_some() { Status::Diverged } else { Status::Ok },
-        error: divergence.map(|d| FailureInfo { message: d.to_string(), divergence: d }),
+        status,
+        error: outcome.divergence.map(|d| FailureInfo { message: d.to_string(), divergence: d }),
         name: sc.name.clone(),
-        controller: record.controller.clone(),
+        controller: layout.controller.clone(),
         robot: RobotInfo {
             urdf: loaded.urdf_path(),
             drives: loaded.drives_path(),
-            joints: record.joint_names.clone(),
-            input_limits: record.input_limits.iter().map(|l| l.is_finite().then_some(*l)).collect(),
-            input_units: record.input_units.clone(),
+            joints: layout.joint_names.clone(),
+            input_limits: layout.input_limits.iter().map(|l| l.is_finite().then_some(*l)).collect(),
+            input_units: layout.input_units.clone(),
         },
-        clock,
+        clock: sim.clock,
         metrics,
         scenario: sc.clone(),
-        files: files.iter().map(|p| rel(dir, p)).collect(),
+        files: names.clone(),
         wall_time_s: wall,
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
-    write_json(&summary_path, &summary).map_err(io)?;
-    Ok(RunReport { summary, record, files })
+    write_json(&staging.path().join("summary.json"), &summary).map_err(io)?;
+    staging.commit().map_err(io)?;
+    Ok(RunReport { summary, trace, files: names.iter().map(|n| dir.join(n)).collect() })
 }

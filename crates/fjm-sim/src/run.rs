@@ -10,11 +10,19 @@
 //! ```
 //!
 //! with `x̂ = x − x_des(τ)` sampled at every RK4 stage time τ when a disturbance term depends
-//! on it (`error_norm`). The loop body does not allocate: every buffer, including the record,
-//! is sized before the first sample.
+//! on it (`error_norm`). Each line is a stage of [`Simulation::run_into`]: `sample_reference`,
+//! `control`, `record`, `advance_internal`, `integrate_held`.
+//!
+//! Every sample goes to a [`SampleSink`] as it is computed: a [`Record`] keeps them all
+//! ([`Simulation::run`]); `fjm run` streams them instead (the decimated trajectory to disk,
+//! the metrics and the plot envelopes online), so its memory does not grow with the run's
+//! length. The loop body does not allocate: every buffer is sized before the first sample.
 //!
 //! A non-finite state (from the plant integrator), input or internal state stops the run with
-//! a [`Divergence`]; the [`Record`] keeps every sample computed before it.
+//! a [`Divergence`]; the sink has every sample computed before it. A stop flag (set by a
+//! signal handler) ends the run after the current sample.
+
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use fjm_control::{Controller, Reference, ReferenceSample};
 use fjm_plant::{DisturbanceInputs, Disturbances, FjmModel, IntegrationError, PlantWorkspace, Rk4};
@@ -186,6 +194,12 @@ impl Record {
             .collect()
     }
 
+    /// A record without samples: the names and plant constants of a run of `controller` on
+    /// `plant` (what the streaming sinks need to know).
+    pub fn layout(controller: &dyn Controller, plant: &FjmModel) -> Self {
+        Self::with_capacity(0, controller, plant)
+    }
+
     fn with_capacity(samples: usize, controller: &dyn Controller, plant: &FjmModel) -> Self {
         let n = plant.n();
         let diagnostic_names = controller.diagnostic_names();
@@ -208,7 +222,61 @@ impl Record {
     }
 }
 
-/// A finished run: the record and, if it stopped early, why.
+/// One control sample, as a [`SampleSink`] receives it.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample<'a> {
+    /// Sample index k.
+    pub k: usize,
+    /// Time t_k \[s\].
+    pub t: f64,
+    /// State x(t_k) (4n).
+    pub x: &'a [f64],
+    /// Desired state (4n).
+    pub x_des: &'a [f64],
+    /// Applied (saturated) input (n).
+    pub u: &'a [f64],
+    /// Controller diagnostics (NaN before the controller has computed them).
+    pub diag: &'a [f64],
+    /// Controller internal states before the update.
+    pub z: &'a [f64],
+}
+
+/// Where the samples of a run go, one at a time, as they are computed.
+pub trait SampleSink {
+    /// Takes one sample. Called from the loop: should not allocate.
+    fn sample(&mut self, s: &Sample<'_>);
+}
+
+impl SampleSink for Record {
+    fn sample(&mut self, s: &Sample<'_>) {
+        self.t.push(s.t);
+        self.x.extend_from_slice(s.x);
+        self.x_des.extend_from_slice(s.x_des);
+        self.u.extend_from_slice(s.u);
+        self.diag.extend_from_slice(s.diag);
+        self.z.extend_from_slice(s.z);
+    }
+}
+
+impl<A: SampleSink + ?Sized, B: SampleSink + ?Sized> SampleSink for (&mut A, &mut B) {
+    fn sample(&mut self, s: &Sample<'_>) {
+        self.0.sample(s);
+        self.1.sample(s);
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// Samples handed to the sink.
+    pub samples: usize,
+    /// `Some` if it stopped on a non-finite value.
+    pub divergence: Option<Divergence>,
+    /// It stopped early because the stop flag was set.
+    pub interrupted: bool,
+}
+
+/// A finished run: the record and, if it stopped early, why./// A finished run: the record and, if it stopped early, why.
 #[derive(Clone, Debug)]
 pub struct RunResult {
     /// Every sample computed.
@@ -267,105 +335,192 @@ impl Simulation {
     ///
     /// # Panics
     /// As [`Simulation::run`].
-    pub fn run_with_collision(&mut self, mut collision: Option<&mut CollisionMonitor>) -> RunResult {
+    pub fn run_with_collision(&mut self, collision: Option<&mut CollisionMonitor>) -> RunResult {
+        let mut record = Record::with_capacity(self.clock.intervals + 1, self.controller.as_ref(), &self.plant);
+        let outcome = self.run_into(collision, &mut record, None);
+        RunResult { record, divergence: outcome.divergence }
+    }
+
+    /// The names and plant constants of this simulation's samples (a [`Record`] without
+    /// samples).
+    pub fn layout(&self) -> Record {
+        Record::layout(self.controller.as_ref(), &self.plant)
+    }
+
+    /// Runs the closed loop, handing every sample to `sink` as it is computed. With `stop`,
+    /// the run ends after the sample during which the flag was seen set
+    /// ([`Outcome::interrupted`]). The loop does not allocate (besides what the sink and
+    /// the collision monitor do).
+    ///
+    /// # Panics
+    /// As [`Simulation::run`].
+    pub fn run_into(&mut self, mut collision: Option<&mut CollisionMonitor>, sink: &mut dyn SampleSink, stop: Option<&AtomicBool>) -> Outcome {
         let plant = &self.plant;
         let (n, nx) = (plant.n(), plant.nx());
         assert_eq!(self.x0.len(), nx, "x0: expected 4n = {nx}, got {}", self.x0.len());
         assert_eq!(self.controller.n(), n, "controller for n = {}, plant has n = {n}", self.controller.n());
         assert_eq!(self.reference.n(), n, "reference for n = {}, plant has n = {n}", self.reference.n());
-        let clock = self.clock;
-        let controller = self.controller.as_mut();
-        let reference = self.reference.as_mut();
-        let nz = controller.n_internal();
-        let mut record = Record::with_capacity(clock.intervals + 1, controller, plant);
-        let n_diag = record.diagnostic_names.len();
-        let state_names = record.state_names();
-
-        let mut ws = PlantWorkspace::new(plant);
-        let mut rk = Rk4::new(nx);
-        let mut x = self.x0.clone();
-        let mut z = vec![0.0; nz];
-        let mut zdot = vec![0.0; nz];
-        let mut u = vec![0.0; n];
-        let mut u_applied = vec![0.0; n];
-        let mut x_des = vec![0.0; nx];
-        let mut xdot_des = vec![0.0; nx];
-        let mut stage_des = vec![0.0; nx];
-        let mut stage_dot = vec![0.0; nx];
-        let mut x_hat = vec![0.0; nx];
+        let layout = Record::layout(self.controller.as_ref(), plant);
         let dist = self.disturbances.as_ref().filter(|d| !d.is_none());
         let need_x_hat = dist.is_some_and(|d| fjm_plant::Channel::ALL.iter().any(|c| d.channel(*c).iter().any(needs_error)));
-
-        reference.sample(0.0, &mut x_des, &mut xdot_des);
-        controller.init_internal(0.0, &x, &ReferenceSample { x_des: &x_des, xdot_des: &xdot_des }, &mut z);
-        let mut divergence = None;
-        if let Some(i) = z.iter().position(|v| !v.is_finite()) {
-            divergence = Some(Divergence::Internal { t: 0.0, index: i, name: record.internal_names[i].clone() });
-        }
+        let mut lp = Loop {
+            plant,
+            controller: self.controller.as_mut(),
+            reference: self.reference.as_mut(),
+            dist,
+            need_x_hat,
+            clock: self.clock,
+            ws: PlantWorkspace::new(plant),
+            rk: Rk4::new(nx),
+            x: self.x0.clone(),
+            z: vec![0.0; layout.internal_names.len()],
+            zdot: vec![0.0; layout.internal_names.len()],
+            u: vec![0.0; n],
+            u_applied: vec![0.0; n],
+            x_des: vec![0.0; nx],
+            xdot_des: vec![0.0; nx],
+            stage_des: vec![0.0; nx],
+            stage_dot: vec![0.0; nx],
+            x_hat: vec![0.0; nx],
+            nan_diag: vec![f64::NAN; layout.diagnostic_names.len()],
+            state_names: layout.state_names(),
+            layout,
+        };
+        let mut samples = 0;
+        let mut divergence = lp.init();
+        let mut interrupted = false;
         let mut k = 0;
         while divergence.is_none() {
-            let t = clock.time(k);
-            reference.sample(t, &mut x_des, &mut xdot_des);
-            controller.compute(t, &x, &ReferenceSample { x_des: &x_des, xdot_des: &xdot_des }, &z, &mut u, &mut zdot);
-            if let Some(i) = u.iter().position(|v| !v.is_finite()) {
-                divergence = Some(Divergence::Input { t, index: i, name: format!("u_{}", record.joint_names[i]) });
+            let t = lp.clock.time(k);
+            lp.sample_reference(t);
+            if let Err(d) = lp.control(t) {
+                divergence = Some(d);
                 break;
             }
-            plant.saturate(&u, &mut u_applied);
-            record.t.push(t);
-            record.x.extend_from_slice(&x);
-            record.x_des.extend_from_slice(&x_des);
-            record.u.extend_from_slice(&u_applied);
-            let diag = controller.diagnostics();
-            if diag.len() == n_diag {
-                record.diag.extend_from_slice(diag);
-            } else {
-                // A controller that has not computed its diagnostics yet: NaN placeholders.
-                record.diag.extend(std::iter::repeat_n(f64::NAN, n_diag));
-            }
-            record.z.extend_from_slice(&z);
+            lp.record(k, t, sink);
+            samples += 1;
             if let Some(c) = collision.as_deref_mut() {
-                if c.sample(k, t, &x[..n]) {
+                if c.sample(k, t, &lp.x[..n]) {
                     break;
                 }
             }
-            if k == clock.intervals {
+            if k == lp.clock.intervals {
                 break;
             }
-            // z_{k+1} = z_k + Ts ż_k
-            for (zi, dz) in z.iter_mut().zip(&zdot) {
-                *zi += clock.ts * dz;
-            }
-            if let Some(i) = z.iter().position(|v| !v.is_finite()) {
-                divergence = Some(Divergence::Internal { t: clock.time(k + 1), index: i, name: record.internal_names[i].clone() });
+            if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                interrupted = true;
                 break;
             }
-            // x(t_{k+1}): m RK4 steps with the input held.
-            let mut f = |tau: f64, xs: &[f64], xd: &mut [f64]| {
-                let inputs = if need_x_hat {
-                    reference.sample(tau, &mut stage_des, &mut stage_dot);
-                    for ((e, a), b) in x_hat.iter_mut().zip(xs).zip(&stage_des) {
-                        *e = a - b;
-                    }
-                    DisturbanceInputs { disturbances: dist, x_hat: Some(&x_hat) }
-                } else {
-                    DisturbanceInputs { disturbances: dist, x_hat: None }
-                };
-                plant.derivatives(&mut ws, tau, xs, &u_applied, &inputs, xd);
-            };
-            for j in 0..clock.substeps {
-                let t0 = (k * clock.substeps + j) as f64 * clock.h;
-                if let Err(e) = rk.step(&mut f, t0, clock.h, &mut x) {
-                    let (t, index) = match e {
-                        IntegrationError::NonFinite { t, index } => (t, index),
-                        _ => (t0 + clock.h, 0),
-                    };
-                    divergence = Some(Divergence::State { t, index, name: state_names[index].clone() });
-                    break;
-                }
+            if let Err(d) = lp.advance_internal(k) {
+                divergence = Some(d);
+                break;
+            }
+            if let Err(d) = lp.integrate_held(k) {
+                divergence = Some(d);
+                break;
             }
             k += 1;
         }
-        RunResult { record, divergence }
+        Outcome { samples, divergence, interrupted }
+    }
+}
+
+/// The state and buffers of one run of the loop, with one method per stage.
+struct Loop<'a> {
+    plant: &'a FjmModel,
+    controller: &'a mut dyn Controller,
+    reference: &'a mut dyn Reference,
+    dist: Option<&'a Disturbances>,
+    need_x_hat: bool,
+    clock: Clock,
+    ws: PlantWorkspace,
+    rk: Rk4,
+    x: Vec<f64>,
+    z: Vec<f64>,
+    zdot: Vec<f64>,
+    u: Vec<f64>,
+    u_applied: Vec<f64>,
+    x_des: Vec<f64>,
+    xdot_des: Vec<f64>,
+    stage_des: Vec<f64>,
+    stage_dot: Vec<f64>,
+    x_hat: Vec<f64>,
+    nan_diag: Vec<f64>,
+    state_names: Vec<String>,
+    layout: Record,
+}
+
+impl Loop<'_> {
+    /// z_0 from the controller at t = 0.
+    fn init(&mut self) -> Option<Divergence> {
+        self.reference.sample(0.0, &mut self.x_des, &mut self.xdot_des);
+        self.controller.init_internal(0.0, &self.x, &ReferenceSample { x_des: &self.x_des, xdot_des: &self.xdot_des }, &mut self.z);
+        self.non_finite_internal(0.0)
+    }
+
+    fn non_finite_internal(&self, t: f64) -> Option<Divergence> {
+        let i = self.z.iter().position(|v| !v.is_finite())?;
+        Some(Divergence::Internal { t, index: i, name: self.layout.internal_names[i].clone() })
+    }
+
+    /// x_des, ẋ_des = reference(t_k).
+    fn sample_reference(&mut self, t: f64) {
+        self.reference.sample(t, &mut self.x_des, &mut self.xdot_des);
+    }
+
+    /// u_k, ż_k = controller(t_k, x, x_des, ẋ_des, z_k); the applied input sat(u_k).
+    fn control(&mut self, t: f64) -> Result<(), Divergence> {
+        let r = ReferenceSample { x_des: &self.x_des, xdot_des: &self.xdot_des };
+        self.controller.compute(t, &self.x, &r, &self.z, &mut self.u, &mut self.zdot);
+        if let Some(i) = self.u.iter().position(|v| !v.is_finite()) {
+            return Err(Divergence::Input { t, index: i, name: format!("u_{}", self.layout.joint_names[i]) });
+        }
+        self.plant.saturate(&self.u, &mut self.u_applied);
+        Ok(())
+    }
+
+    /// Hands sample k to the sink.
+    fn record(&mut self, k: usize, t: f64, sink: &mut dyn SampleSink) {
+        let diag = self.controller.diagnostics();
+        // A controller that has not computed its diagnostics yet: NaN placeholders.
+        let diag = if diag.len() == self.nan_diag.len() { diag } else { &self.nan_diag };
+        sink.sample(&Sample { k, t, x: &self.x, x_des: &self.x_des, u: &self.u_applied, diag, z: &self.z });
+    }
+
+    /// z_{k+1} = z_k + Ts ż_k.
+    fn advance_internal(&mut self, k: usize) -> Result<(), Divergence> {
+        for (zi, dz) in self.z.iter_mut().zip(&self.zdot) {
+            *zi += self.clock.ts * dz;
+        }
+        self.non_finite_internal(self.clock.time(k + 1)).map_or(Ok(()), Err)
+    }
+
+    /// x(t_{k+1}): m RK4 steps of h with the input held.
+    fn integrate_held(&mut self, k: usize) -> Result<(), Divergence> {
+        let Loop { plant, reference, dist, need_x_hat, clock, ws, rk, x, u_applied, stage_des, stage_dot, x_hat, state_names, .. } = self;
+        let (plant, dist, need_x_hat, clock) = (*plant, *dist, *need_x_hat, *clock);
+        let mut f = |tau: f64, xs: &[f64], xd: &mut [f64]| {
+            let inputs = if need_x_hat {
+                reference.sample(tau, stage_des, stage_dot);
+                for ((e, a), b) in x_hat.iter_mut().zip(xs).zip(stage_des.iter()) {
+                    *e = a - b;
+                }
+                DisturbanceInputs { disturbances: dist, x_hat: Some(x_hat) }
+            } else {
+                DisturbanceInputs { disturbances: dist, x_hat: None }
+            };
+            plant.derivatives(ws, tau, xs, u_applied, &inputs, xd);
+        };
+        for j in 0..clock.substeps {
+            let t0 = (k * clock.substeps + j) as f64 * clock.h;
+            if let Err(e) = rk.step(&mut f, t0, clock.h, x) {
+                let (t, index) = match e {
+                    IntegrationError::NonFinite { t, index } => (t, index),
+                    _ => (t0 + clock.h, 0),
+                };
+                return Err(Divergence::State { t, index, name: state_names[index].clone() });
+            }
+        }
+        Ok(())
     }
 }

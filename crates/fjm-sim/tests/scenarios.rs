@@ -253,9 +253,9 @@ fn a_toml_syntax_error_has_a_line() {
 fn a_short_run_writes_csv_summary_and_plots() {
     let dir = scratch("short-run");
     let l = load(&[("plots = false", "plots = true")], "").unwrap();
-    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: None, force: false }).unwrap();
+    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: None, force: false, ..Default::default() }).unwrap();
     assert_eq!(rep.summary.status, Status::Ok);
-    assert_eq!(rep.record.len(), 401, "0.2 s at 2 kHz: samples 0 … 400");
+    assert_eq!(rep.summary.metrics.samples, 401, "0.2 s at 2 kHz: samples 0 … 400");
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     let mut lines = csv.lines();
     let head: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -282,15 +282,15 @@ fn a_short_run_writes_csv_summary_and_plots() {
 fn a_diverging_run_writes_its_partial_results() {
     let dir = scratch("diverge");
     let l = load(&[], "[disturbances]\nlink_uncertainty = [{ kind = \"state_norm\", c = -1e9 }, { kind = \"zero\" }]\n").unwrap();
-    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false }).unwrap();
+    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false, ..Default::default() }).unwrap();
     assert_eq!(rep.summary.status, Status::Diverged);
-    assert!(!rep.record.is_empty() && rep.record.len() < 401);
+    assert!(rep.summary.metrics.samples > 0 && rep.summary.metrics.samples < 401);
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["status"], "diverged");
     assert_eq!(json["error"]["kind"], "state");
     assert!(json["error"]["t"].as_f64().unwrap() > 0.0);
     let rows = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap().lines().count() - 1;
-    assert_eq!(rows, written_indices(rep.record.len(), 7).len());
+    assert_eq!(rows, written_indices(rep.summary.metrics.samples, 7).len());
     std::fs::remove_dir_all(&dir).ok();
 }
 
