@@ -119,7 +119,8 @@ fn an_out_that_is_a_file_is_refused_before_any_work() {
     let sc = scenario(&dir);
     std::fs::write(dir.join("res"), "x").unwrap();
     let start = Instant::now();
-    let out = Command::new(env!("CARGO_BIN_EXE_fjm")).args(["run", sc.to_str().unwrap(), "--out", "res"]).current_dir(&dir).output().unwrap();
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_fjm")).args(["run", sc.to_str().unwrap(), "--out", "res"]).current_dir(&dir).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");

@@ -128,11 +128,12 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         sc.controllers = ControllerTables::default();
         let loaded = base.with_scenario(sc);
         let report =
-            execute(&loaded, &ExecuteOptions { out_dir: dir.join(&name), plots: Some(false), force: args.force, stop: stop.clone() }).map_err(|e| {
-                let mut c = sim_error(e);
-                c.message = format!("controller `{name}`: {}", c.message);
-                c
-            })?;
+            execute(&loaded, &ExecuteOptions { out_dir: dir.join(&name), plots: Some(false), force: args.force, stop: stop.clone() })
+                .map_err(|e| {
+                    let mut c = sim_error(e);
+                    c.message = format!("controller `{name}`: {}", c.message);
+                    c
+                })?;
         let interrupted = report.summary.status == Status::Interrupted;
         reports.push((name, report, gains));
         if interrupted {

@@ -138,7 +138,9 @@ impl Staging {
         let listed: Vec<String> = std::fs::read_to_string(&old_summary)
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .and_then(|v| v.get("files").and_then(|f| f.as_array()).map(|a| a.iter().filter_map(|s| s.as_str().map(String::from)).collect()))
+            .and_then(|v| {
+                v.get("files").and_then(|f| f.as_array()).map(|a| a.iter().filter_map(|s| s.as_str().map(String::from)).collect())
+            })
             .unwrap_or_default();
         match std::fs::remove_file(&old_summary) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(ctx(e, &old_summary)),
@@ -397,7 +399,8 @@ mod tests {
         std::fs::write(st.path().join("trajectory.csv"), "new").unwrap();
         std::fs::write(st.path().join("summary.json"), "{}").unwrap();
         st.commit().unwrap();
-        let mut names: Vec<String> = std::fs::read_dir(&target).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into()).collect();
+        let mut names: Vec<String> =
+            std::fs::read_dir(&target).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into()).collect();
         names.sort();
         assert_eq!(names, ["notes.md", "summary.json", "trajectory.csv"], "the user's file stays, the old run's go");
         assert_eq!(std::fs::read_to_string(target.join("trajectory.csv")).unwrap(), "new");

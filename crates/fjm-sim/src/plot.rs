@@ -754,12 +754,12 @@ pub fn plot_trace(dir: &Path, tr: &PlotTrace, title: &str) -> Result<Vec<PathBuf
 fn sane(e: &Envelope) -> Envelope {
     let ok = |v: f64| v.abs() <= ABSURD;
     let mut out = Envelope { per_bucket: e.per_bucket, ..Default::default() };
-    for b in 0..e.t.len() {
-        if ok(e.lo[b]) && ok(e.hi[b]) && ok(e.mid[b]) {
-            out.t.push(e.t[b]);
-            out.lo.push(e.lo[b]);
-            out.hi.push(e.hi[b]);
-            out.mid.push(e.mid[b]);
+    for (((&t, &lo), &hi), &mid) in e.t.iter().zip(&e.lo).zip(&e.hi).zip(&e.mid) {
+        if ok(lo) && ok(hi) && ok(mid) {
+            out.t.push(t);
+            out.lo.push(lo);
+            out.hi.push(hi);
+            out.mid.push(mid);
         }
     }
     out
@@ -843,11 +843,7 @@ pub fn plot_compare(dir: &Path, runs: &[CompareRun<'_>], title: &str) -> Result<
                     y_range = Some(y_range.map_or((rr.lo, rr.hi), |(lo, hi)| (lo.min(rr.lo), hi.max(rr.hi))));
                 }
             }
-            Series {
-                ranging: ranging(r),
-                diverged_at: r.diverged_at,
-                ..Series::new(label(r), PALETTE[c % PALETTE.len()], env)
-            }
+            Series { ranging: ranging(r), diverged_at: r.diverged_at, ..Series::new(label(r), PALETTE[c % PALETTE.len()], env) }
         })
         .collect();
     let full = value_range(series.iter().map(|s| (&s.env, s.ranging)));

@@ -236,9 +236,8 @@ fn predictions_of(sc: &Scenario, acc: &MetricsAccumulator, m: &Metrics) -> Optio
     let s0 = acc.initial_sliding_norm()?;
     let reaching_time_bound = (1.0 + cfg.mu * s0 / cfg.rho).ln() / cfg.mu;
     let t_r = m.sliding.and_then(|r| r.reaching_time);
-    let error_convergence_time = t_r
-        .and(acc.error_at_reaching())
-        .map(|e| (e.powf(1.0 - cfg.gamma) + 1.0).ln() / (cfg.k * (1.0 - cfg.gamma)));
+    let error_convergence_time =
+        t_r.and(acc.error_at_reaching()).map(|e| (e.powf(1.0 - cfg.gamma) + 1.0).ln() / (cfg.k * (1.0 - cfg.gamma)));
     Some(Predictions { reaching_time_bound, error_convergence_time, final_time: t_r.zip(error_convergence_time).map(|(a, b)| a + b) })
 }
 

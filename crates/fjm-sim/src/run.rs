@@ -354,7 +354,12 @@ impl Simulation {
     ///
     /// # Panics
     /// As [`Simulation::run`].
-    pub fn run_into(&mut self, mut collision: Option<&mut CollisionMonitor>, sink: &mut dyn SampleSink, stop: Option<&AtomicBool>) -> Outcome {
+    pub fn run_into(
+        &mut self,
+        mut collision: Option<&mut CollisionMonitor>,
+        sink: &mut dyn SampleSink,
+        stop: Option<&AtomicBool>,
+    ) -> Outcome {
         let plant = &self.plant;
         let (n, nx) = (plant.n(), plant.nx());
         assert_eq!(self.x0.len(), nx, "x0: expected 4n = {nx}, got {}", self.x0.len());

@@ -83,7 +83,11 @@ fn stop_at_first_contact_ends_the_record_there_and_check_every_thins_the_checks(
 fn summary_json_has_the_collision_entry_only_with_the_section() {
     for (section, present) in [(FLOOR, true), ("", false)] {
         let dir = scratch(if present { "coll-yes" } else { "coll-no" });
-        execute(&load(&scenario(section)).unwrap(), &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false, ..Default::default() }).unwrap();
+        execute(
+            &load(&scenario(section)).unwrap(),
+            &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false, ..Default::default() },
+        )
+        .unwrap();
         let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
         assert_eq!(v.get("collision").is_some(), present, "{section}");
         if present {

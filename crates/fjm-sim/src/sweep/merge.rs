@@ -116,7 +116,7 @@ pub fn merge(files: &[PathBuf]) -> Result<Merged, SweepError> {
             }
             Some((m0, f0, h)) => {
                 if let Some((what, expected, found)) = m0.differs_from(&m) {
-                    return Err(SweepError::Foreign { path: f.clone(), first: f0.clone(), what: what.to_string(), expected, found });
+                    return Err(SweepError::Foreign { path: f.clone(), first: f0.clone(), what, expected, found });
                 }
                 h.clone()
             }

@@ -144,7 +144,7 @@ pub enum SweepError {
         /// The first shard, whose manifest the others must match.
         first: PathBuf,
         /// What differs.
-        what: String,
+        what: &'static str,
         /// Its value in `first`.
         expected: String,
         /// Its value in `path`.
