@@ -9,6 +9,7 @@
 //! | [`metrics`] | RMS/max errors, input, chattering, reaching and settling times, adaptive estimates  |
 //! | [`output`] | `trajectory.csv` (streamed), `summary.json`, atomic writes, the staging directory of a run |
 //! | [`plot`] | PNG and SVG plots with min/max envelopes |
+//! | [`html_report`] | `report.html`: header, metrics, interactive plots and a 3-D replay in one self-contained page |
 //! | [`report`] | one scenario end to end |
 //! | [`controllers`] | the optional `[controllers.<name>]` tables: gains of `fjm compare`'s other controllers |
 //! | [`collision`] | the optional `[collision]` section: self-collision and obstacle checks along a run |
@@ -28,6 +29,7 @@
 
 pub mod collision;
 pub mod controllers;
+pub mod html_report;
 pub mod metrics;
 pub mod output;
 pub mod plot;
@@ -35,7 +37,6 @@ pub mod precheck;
 pub mod report;
 pub mod run;
 pub mod scenario;
-mod spans;
 pub mod sweep;
 
 pub use controllers::{ControllerTables, CONTROLLER_NAMES};

@@ -120,6 +120,9 @@ pub enum SimError {
     /// joint and a fix.
     #[error("{}; --force runs it anyway", .0.line())]
     Precheck(Box<Precheck>),
+    /// `report.html` could not be made.
+    #[error(transparent)]
+    Report(#[from] crate::html_report::HtmlReportError),
 }
 
 /// Options of [`execute`].
@@ -134,6 +137,8 @@ pub struct ExecuteOptions {
     /// When set (e.g. by a SIGINT handler), the run stops after the current sample and its
     /// results so far are written with status `interrupted`.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Override `[output] report` (`report.html`).
+    pub report: Option<bool>,
 }
 
 /// A finished run with its outputs.
@@ -143,6 +148,9 @@ pub struct RunReport {
     pub summary: Summary,
     /// The envelopes of every signal (for overlays such as `fjm compare`'s).
     pub trace: PlotTrace,
+    /// The samples, thinned to at most [`THINNED_SAMPLES`](crate::run::THINNED_SAMPLES)
+    /// (every 2^j-th; for `report.html`).
+    pub record: Record,
     /// Files written (absolute or as given by the output directory).
     pub files: Vec<PathBuf>,
 }
@@ -280,9 +288,11 @@ pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunRepo
     let mut trajectory = TrajectoryWriter::create(&staging.path().join("trajectory.csv"), &layout, sc.output.decimate).map_err(io)?;
     let mut acc = MetricsAccumulator::new(&layout, &metrics_options(sc), prediction_scale(sc, &layout));
     let mut trace = PlotTrace::new(&layout);
+    let mut thinned = crate::run::Thinned::new(layout.clone());
     let mut monitor = loaded.collision_monitor()?;
     let start = Instant::now();
-    let outcome = sim.run_into(monitor.as_mut(), &mut (&mut trajectory, &mut (&mut acc, &mut trace)), opts.stop.as_deref());
+    let outcome =
+        sim.run_into(monitor.as_mut(), &mut (&mut trajectory, &mut (&mut acc, &mut (&mut trace, &mut thinned))), opts.stop.as_deref());
     let wall = start.elapsed().as_secs_f64();
     trajectory.finish().map_err(io)?;
     let metrics = acc.metrics();
@@ -290,6 +300,10 @@ pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunRepo
     if opts.plots.unwrap_or(sc.output.plots) {
         let plots = plot_trace(staging.path(), &trace, &sc.name)?;
         names.extend(plots.iter().map(|p| rel(staging.path(), p)));
+    }
+    let html = opts.report.unwrap_or(sc.output.report);
+    if html {
+        names.push(crate::html_report::FILE_NAME.to_string());
     }
     names.push("summary.json".into());
     let status = if outcome.divergence.is_some() {
@@ -321,7 +335,10 @@ pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunRepo
         wall_time_s: wall,
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
+    if html {
+        crate::html_report::write_run(staging.path(), loaded, crate::html_report::ReportRun::new(&summary, &thinned.record))?;
+    }
     write_json(&staging.path().join("summary.json"), &summary).map_err(io)?;
     staging.commit().map_err(io)?;
-    Ok(RunReport { summary, trace, files: names.iter().map(|n| dir.join(n)).collect() })
+    Ok(RunReport { summary, trace, record: thinned.record, files: names.iter().map(|n| dir.join(n)).collect() })
 }

@@ -25,11 +25,10 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use fjm_control::{Controller, Reference, ReferenceSample};
-use fjm_plant::{DisturbanceInputs, Disturbances, FjmModel, IntegrationError, PlantWorkspace, Rk4};
+use fjm_plant::{DisturbanceInputs, Disturbances, FjmModel, IntegrationError, PlantWorkspace, Rk4, Term};
 use serde::Serialize;
 
 use crate::collision::CollisionMonitor;
-use crate::scenario::needs_error;
 
 /// The sampling of a run: control period, plant step and counts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -265,6 +264,68 @@ impl<A: SampleSink + ?Sized, B: SampleSink + ?Sized> SampleSink for (&mut A, &mu
     }
 }
 
+/// The most samples a [`Thinned`] record keeps.
+pub const THINNED_SAMPLES: usize = 1 << 14;
+
+/// A [`Record`] of every 2^j-th sample, j growing so that it never holds more than
+/// [`THINNED_SAMPLES`] (when full, every other sample is dropped and the stride doubles):
+/// bounded memory for what needs samples rather than envelopes (`report.html`).
+#[derive(Clone, Debug)]
+pub struct Thinned {
+    /// The samples kept.
+    pub record: Record,
+    stride: usize,
+}
+
+/// Keeps the even rows (of `w` values each) of `v`.
+fn keep_even_rows(v: &mut Vec<f64>, w: usize) {
+    let rows = if w == 0 { 0 } else { v.len() / w };
+    for r in (0..rows).step_by(2) {
+        let (dst, src) = ((r / 2) * w, r * w);
+        v.copy_within(src..src + w, dst);
+    }
+    v.truncate(rows.div_ceil(2) * w);
+}
+
+impl Thinned {
+    /// An empty thinned record with the names of `layout`.
+    pub fn new(layout: Record) -> Self {
+        let mut record = layout;
+        let (n, m, nz) = (record.n(), record.diagnostic_names.len(), record.internal_names.len());
+        let cap = THINNED_SAMPLES;
+        record.t = Vec::with_capacity(cap);
+        record.x = Vec::with_capacity(cap * 4 * n);
+        record.x_des = Vec::with_capacity(cap * 4 * n);
+        record.u = Vec::with_capacity(cap * n);
+        record.diag = Vec::with_capacity(cap * m);
+        record.z = Vec::with_capacity(cap * nz);
+        Self { record, stride: 1 }
+    }
+}
+
+impl SampleSink for Thinned {
+    fn sample(&mut self, s: &Sample<'_>) {
+        if s.k % self.stride != 0 {
+            return;
+        }
+        if self.record.len() == THINNED_SAMPLES {
+            let (n, m, nz) = (self.record.n(), self.record.diagnostic_names.len(), self.record.internal_names.len());
+            let r = &mut self.record;
+            keep_even_rows(&mut r.t, 1);
+            keep_even_rows(&mut r.x, 4 * n);
+            keep_even_rows(&mut r.x_des, 4 * n);
+            keep_even_rows(&mut r.u, n);
+            keep_even_rows(&mut r.diag, m);
+            keep_even_rows(&mut r.z, nz);
+            self.stride *= 2;
+            if s.k % self.stride != 0 {
+                return;
+            }
+        }
+        self.record.sample(s);
+    }
+}
+
 /// How a run ended.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outcome {
@@ -367,7 +428,7 @@ impl Simulation {
         assert_eq!(self.reference.n(), n, "reference for n = {}, plant has n = {n}", self.reference.n());
         let layout = Record::layout(self.controller.as_ref(), plant);
         let dist = self.disturbances.as_ref().filter(|d| !d.is_none());
-        let need_x_hat = dist.is_some_and(|d| fjm_plant::Channel::ALL.iter().any(|c| d.channel(*c).iter().any(needs_error)));
+        let need_x_hat = dist.is_some_and(|d| fjm_plant::Channel::ALL.iter().any(|c| d.channel(*c).iter().any(Term::uses_tracking_error)));
         let mut lp = Loop {
             plant,
             controller: self.controller.as_mut(),
