@@ -65,7 +65,7 @@ fn summary_json_has_the_collision_entry_only_with_the_section() {
         let dir = scratch(if present { "coll-yes" } else { "coll-no" });
         execute(
             &load(&scenario(section)).unwrap(),
-            &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false, report: None },
+            &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false, ..Default::default() },
         )
         .unwrap();
         let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
