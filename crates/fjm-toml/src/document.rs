@@ -34,11 +34,7 @@ pub fn parse(text: &str) -> Result<Spanned<DeTable<'_>>, SyntaxError> {
     DeTable::parse(text).map_err(|e| {
         let span = e.span();
         let near = span.as_ref().and_then(|s| text.get(s.clone())).map(str::trim).filter(|s| !s.is_empty()).map(abbreviate);
-        SyntaxError {
-            location: span.map(|s| Location::from_offset(text, s.start)),
-            message: e.message().trim().to_string(),
-            near,
-        }
+        SyntaxError { location: span.map(|s| Location::from_offset(text, s.start)), message: e.message().trim().to_string(), near }
     })
 }
 

@@ -52,12 +52,7 @@ impl<'de, E: de::Error> de::Deserializer<'de> for ValueDeserializer<'_, E> {
         visitor.visit_newtype_struct(self)
     }
 
-    fn deserialize_enum<V: Visitor<'de>>(
-        self,
-        _name: &'static str,
-        _variants: &'static [&'static str],
-        visitor: V,
-    ) -> Result<V::Value, E> {
+    fn deserialize_enum<V: Visitor<'de>>(self, _name: &'static str, _variants: &'static [&'static str], visitor: V) -> Result<V::Value, E> {
         match self.value {
             toml::Value::String(s) => visitor.visit_enum(s.as_str().into_deserializer()),
             _ => self.deserialize_any(visitor),

@@ -292,4 +292,3 @@ pub enum DriveError {
         location: Option<Location>,
     },
 }
-

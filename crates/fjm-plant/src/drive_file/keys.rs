@@ -53,7 +53,6 @@ pub(super) fn belongs(key: &str, kind: DriveKind, input: InputKind) -> bool {
     KEYS.iter().any(|(k, _, allowed)| *k == key && allowed[combo(kind, input)])
 }
 
-
 pub(super) fn check_value(scope: &Scope, key: &str, check: Check, v: f64, location: Option<Location>) -> Result<(), DriveError> {
     let (scope, key) = (scope.clone(), key.to_string());
     if !v.is_finite() {
@@ -87,7 +86,6 @@ pub(super) fn range(key: &str) -> Option<(f64, f64)> {
         _ => return None,
     })
 }
-
 
 #[cfg(test)]
 mod tests {

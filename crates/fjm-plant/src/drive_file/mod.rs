@@ -43,10 +43,10 @@ pub use fjm_toml::Location;
 pub use read::glob_match;
 
 use crate::drives::{Drive, DriveKind, InputKind};
+use fjm_toml::closest;
 use keys::belongs;
 use read::{read_group, wrong_type, Group, RawTable, Reader};
 use resolve::{check_gain_vs_electrics, resolve_joint, Layer, Resolved};
-use fjm_toml::closest;
 
 /// Drive data found in the robot description, used as defaults for motor drives (the side
 /// file wins); the same type the URDF loader returns.
@@ -237,7 +237,6 @@ pub fn parse_drive_file_report(toml_text: &str, joint_names: &[String], hints: &
     Ok(DriveFileReport { drives, limit_sources, warnings })
 }
 
-
 /// Reads and parses a drive side file; see [`parse_drive_file`].
 ///
 /// # Errors
@@ -255,4 +254,3 @@ pub fn load_drive_file_report(path: impl AsRef<Path>, joint_names: &[String], hi
     let text = std::fs::read_to_string(path).map_err(|e| DriveError::Io { path: path.to_path_buf(), message: e.to_string() })?;
     parse_drive_file_report(&text, joint_names, hints)
 }
-

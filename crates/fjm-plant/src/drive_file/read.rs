@@ -148,7 +148,6 @@ impl Reader<'_> {
     }
 }
 
-
 pub(super) fn number(v: &DeValue<'_>) -> Option<f64> {
     match v {
         DeValue::Float(f) => f.as_str().replace('_', "").parse().ok(),
@@ -171,7 +170,6 @@ pub(super) fn wrong_type(scope: &Scope, key: &str, expected: &'static str, found
     DriveError::WrongType { scope: scope.clone(), key: key.to_string(), expected, found: describe(found), location }
 }
 
-
 /// A `[groups.NAME]` table: which joints it covers and its drive keys.
 pub(super) struct Group {
     pub name: String,
@@ -180,8 +178,12 @@ pub(super) struct Group {
     pub table: RawTable,
 }
 
-
-pub(super) fn read_group(reader: &Reader<'_>, name: &str, value: &Spanned<DeValue<'_>>, joint_names: &[String]) -> Result<Group, DriveError> {
+pub(super) fn read_group(
+    reader: &Reader<'_>,
+    name: &str,
+    value: &Spanned<DeValue<'_>>,
+    joint_names: &[String],
+) -> Result<Group, DriveError> {
     let scope = Scope::Group(name.to_string());
     let location = reader.loc(value.span());
     let DeValue::Table(t) = value.get_ref() else {
@@ -250,4 +252,3 @@ pub fn glob_match(pattern: &str, name: &str) -> bool {
     }
     p[i..].iter().all(|&c| c == '*')
 }
-

@@ -15,7 +15,6 @@ pub(super) struct Layer<'a> {
     pub table: &'a RawTable,
 }
 
-
 /// Both a gain key and an electrics key in one table. For `[defaults]` (`include_gear =
 /// false`) `gear_ratio` does not count: it is also the motor drives' `N`.
 pub(super) fn check_gain_vs_electrics(scope: &Scope, t: &RawTable, include_gear: bool) -> Result<(), DriveError> {
@@ -244,4 +243,3 @@ enum LumpedMode {
     Electrics,
     Undecided,
 }
-

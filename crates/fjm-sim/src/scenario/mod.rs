@@ -42,10 +42,10 @@ use serde::{Deserialize, Serialize};
 
 pub use build::LoadedScenario;
 pub use error::ScenarioError;
-pub use validate::MAX_MAGNITUDE;
 pub use sections::{
     InitialSpec, MetricsSpec, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Timing, MAX_PLANT_STEPS,
 };
+pub use validate::MAX_MAGNITUDE;
 
 use crate::collision::CollisionSpec;
 use crate::controllers::ControllerTables;

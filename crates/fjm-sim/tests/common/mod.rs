@@ -15,11 +15,7 @@ pub fn repo() -> PathBuf {
 pub fn planar2() -> FjmModel {
     let dir = repo().join("robots/planar2");
     let robot = fjm_urdf::load_urdf(&dir.join("planar2.urdf")).expect("planar2.urdf");
-    let hints: Vec<DriveHint> = robot
-        .drive_hints
-        .iter()
-        .cloned()
-        .collect();
+    let hints: Vec<DriveHint> = robot.drive_hints.iter().cloned().collect();
     let drives = load_drive_file(dir.join("planar2.drives.toml"), robot.model.joint_names(), &hints).expect("drives");
     FjmModel::new(robot.model, drives).expect("plant")
 }
