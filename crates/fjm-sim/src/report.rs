@@ -112,6 +112,9 @@ pub enum SimError {
     /// joint and a fix.
     #[error("{}; --force runs it anyway", .0.line())]
     Precheck(Box<Precheck>),
+    /// `report.html` could not be made.
+    #[error(transparent)]
+    Report(#[from] crate::html_report::HtmlReportError),
 }
 
 /// Options of [`execute`].
@@ -123,6 +126,8 @@ pub struct ExecuteOptions {
     pub plots: Option<bool>,
     /// Run even when the pre-run check refuses the design.
     pub force: bool,
+    /// Override `[output] report` (`report.html`).
+    pub report: Option<bool>,
 }
 
 /// A finished run with its outputs.
@@ -153,6 +158,15 @@ pub fn metrics_options(sc: &Scenario) -> MetricsOptions {
 /// [`ScenarioError`] when it cannot be built.
 pub fn evaluate(loaded: &LoadedScenario) -> Result<(Record, Metrics, Option<Divergence>, Clock, f64), ScenarioError> {
     evaluate_with_collision(loaded).map(|e| (e.record, e.metrics, e.divergence, e.clock, e.wall_time_s))
+}
+
+/// Builds and runs a scenario without writing or keeping anything: its metrics and the
+/// divergence, if any (what a sweep row needs).
+///
+/// # Errors
+/// [`ScenarioError`] when it cannot be built.
+pub fn evaluate_metrics(loaded: &LoadedScenario) -> Result<(Metrics, Option<Divergence>), ScenarioError> {
+    evaluate_with_collision(loaded).map(|e| (e.metrics, e.divergence))
 }
 
 /// What [`evaluate_with_collision`] returns.
@@ -248,6 +262,10 @@ pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunRepo
     if opts.plots.unwrap_or(sc.output.plots) {
         files.extend(plot_run(dir, &record, &sc.name)?);
     }
+    let html = opts.report.unwrap_or(sc.output.report);
+    if html {
+        files.push(dir.join(crate::html_report::FILE_NAME));
+    }
     let summary_path = dir.join("summary.json");
     files.push(summary_path.clone());
     let predictions = predictions(sc, &record, &metrics);
@@ -273,6 +291,9 @@ pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunRepo
         wall_time_s: wall,
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
+    if html {
+        crate::html_report::write_run(dir, loaded, crate::html_report::ReportRun::new(&summary, &record))?;
+    }
     write_json(&summary_path, &summary).map_err(io)?;
     Ok(RunReport { summary, record, files })
 }

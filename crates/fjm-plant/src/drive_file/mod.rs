@@ -94,8 +94,6 @@ pub struct DriveFileReport {
     pub warnings: Vec<String>,
 }
 
-/// Line and column (both 1-based; the column counts characters) in the drive file.
-
 /// Parses a drive side file (`docs/drive-file.md`) for the movable joints `joint_names`
 /// (in the order of `q`), with drive hints from the robot description. Returns one
 /// [`Drive`] per joint, in that order.
@@ -177,7 +175,7 @@ pub fn parse_drive_file_report(toml_text: &str, joint_names: &[String], hints: &
                 return Err(DriveError::UnknownKey {
                     scope: Scope::File,
                     key: other.to_string(),
-                    suggestion: closest(other, ["defaults", "groups", "joints"].into_iter()),
+                    suggestion: closest(other, ["defaults", "groups", "joints"]),
                     location: reader.loc(key.span()),
                 })
             }
