@@ -16,11 +16,7 @@ type Pair<'py, A> = (Bound<'py, A>, Bound<'py, A>);
 
 /// The URDF's drive hints in the plant's terms.
 fn hints(robot: &fjm_urdf::Robot) -> Vec<DriveHint> {
-    robot
-        .drive_hints
-        .iter()
-        .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
-        .collect()
+    robot.drive_hints.iter().cloned().collect()
 }
 
 /// Reads a drive file (path, or TOML text: a string with a newline or `=`) for `robot`.
