@@ -37,11 +37,7 @@ fn same_dynamics(a: &Model<f64>, b: &Model<f64>, what: &str) {
 fn planar2_is_the_shipped_robot() {
     let robot = fjm_urdf::load_urdf(&robot_urdf("planar2")).expect("planar2.urdf");
     same_dynamics(&planar2_rigid(), &robot.model, "planar2");
-    let hints: Vec<DriveHint> = robot
-        .drive_hints
-        .iter()
-        .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
-        .collect();
+    let hints: Vec<DriveHint> = robot.drive_hints.to_vec();
     let shipped = load_drive_file(robot_drives("planar2"), robot.model.joint_names(), &hints).expect("planar2.drives.toml");
     let p = planar2();
     assert_eq!(p.drives().len(), shipped.len());
