@@ -20,7 +20,7 @@ REPO = pathlib.Path(__file__).resolve().parents[2]
 out = pathlib.Path(sys.argv[1]) if len(sys.argv) > 1 else REPO / "out" / "python_example"
 out.mkdir(parents=True, exist_ok=True)
 
-res = fjm.run(REPO / "scenarios" / "planar2_tracking.toml", overrides={"timing.duration": 4.0})
+res = fjm.run(REPO / "scenarios" / "planar2_tracking.toml", overrides={"timing.duration": 2.0})
 m = res.summary["metrics"]["link_error"]
 print(f"{res.summary['name']}: {res.controller}, {len(res.t)} samples, link RMS after transient {m['rms_after_transient']:.3e} rad")
 

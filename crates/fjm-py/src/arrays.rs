@@ -99,9 +99,14 @@ pub fn out_shape(batch: Option<usize>, dims: &[usize]) -> Vec<usize> {
 /// Rows per thread below which a batch runs on one thread.
 const ROWS_PER_THREAD: usize = 64;
 
-/// Threads for a batch of `n` rows: one per core, at least [`ROWS_PER_THREAD`] rows each.
+/// Threads for a batch of `n` rows: `FJM_THREADS` (read once; default one per core, at most
+/// 16), at least [`ROWS_PER_THREAD`] rows each.
 fn threads_for(n: usize) -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get()).min(16);
+    static THREADS: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    let cores = *THREADS.get_or_init(|| {
+        let env = std::env::var("FJM_THREADS").ok().and_then(|v| v.trim().parse::<usize>().ok()).filter(|&t| t > 0);
+        env.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |c| c.get()).min(16))
+    });
     cores.min(n / ROWS_PER_THREAD).max(1)
 }
 

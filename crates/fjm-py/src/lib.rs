@@ -36,5 +36,6 @@ fn _fjm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::Controller>()?;
     m.add_class::<run::RunData>()?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(run::sweep_scenario, m)?)?;
     Ok(())
 }

@@ -5,11 +5,11 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use fjm_sim::output::{trajectory_header, write_json, write_trajectory};
 use fjm_sim::plot::plot_run;
-use fjm_sim::sweep::set_path;
+use fjm_sim::sweep::{header, run_points, set_path, ParamValues, SweepMode, SweepParam, SweepPlan};
 use fjm_sim::{execute, ExecuteOptions, LoadedScenario, Record, Scenario, SimError, Status, Summary};
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{PyDict, PyString, PyTuple};
 
 use crate::arrays::{to_array, vec1};
 use crate::control::to_toml;
@@ -248,4 +248,45 @@ impl RunData {
         files.push(path);
         Ok(files)
     }
+}
+
+/// Runs a sweep (as `fjm sweep`): the CSV header and one row of text fields per run.
+#[pyfunction]
+#[pyo3(name = "_sweep", signature = (scenario, params, *, samples = None, seed = 0, force = false, base_dir = None))]
+pub fn sweep_scenario(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    params: &Bound<'_, PyDict>,
+    samples: Option<usize>,
+    seed: u64,
+    force: bool,
+    base_dir: Option<PathBuf>,
+) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
+    let loaded = load(scenario, base_dir)?;
+    let mut ps = Vec::new();
+    for (k, v) in params.iter() {
+        let path: String = k.extract()?;
+        let values = if v.is_instance_of::<PyTuple>() {
+            let (lo, hi): (f64, f64) =
+                v.extract().map_err(|_| crate::errors::value(format!("{path}: a tuple is a range (lo, hi) of two numbers")))?;
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(crate::errors::value(format!("{path}: a range (lo, hi) needs finite lo ≤ hi")));
+            }
+            ParamValues::Range { lo, hi }
+        } else {
+            match to_toml(&path, &v)? {
+                toml::Value::Array(a) if !a.is_empty() => ParamValues::List(a),
+                _ => return Err(crate::errors::value(format!("{path}: expected a non-empty list of values or a (lo, hi) tuple"))),
+            }
+        };
+        ps.push(SweepParam { path, values });
+    }
+    let mode = match samples {
+        Some(samples) => SweepMode::MonteCarlo { samples, seed },
+        None => SweepMode::Grid,
+    };
+    let plan = SweepPlan { params: ps, mode };
+    let points = plan.points().map_err(ScenarioError::new_err)?;
+    let rows = py.detach(|| run_points(&loaded, &plan.params, &points, true, force)).map_err(|e| ScenarioError::new_err(line(e)))?;
+    Ok((header(&plan.params), rows.into_iter().map(|r| r.fields).collect()))
 }

@@ -111,3 +111,16 @@ def test_the_mat_file_round_trips_through_scipy(tmp_path):
     for name in m:
         if not name.startswith("__"):
             assert re.fullmatch(r"[A-Za-z][A-Za-z0-9_]{0,62}", name), name
+
+
+def test_sweep_rows_equal_single_runs(tmp_path):
+    sc = short_scenario(tmp_path, duration=0.2)
+    table = fjm.sweep(sc, {"controller.k": [3.0, 4.0], "controller.mu": [0.8]})
+    assert list(table["controller.k"]) == [3.0, 4.0] and list(table["status"]) == ["ok", "ok"]
+    for row, k in enumerate([3.0, 4.0]):
+        r = fjm.run(sc, {"controller.k": k, "controller.mu": 0.8})
+        assert table["link_rms_after_transient"][row] == r.summary["metrics"]["link_error"]["rms_after_transient"]
+    mc = fjm.sweep(sc, {"controller.k": (3.0, 4.0)}, samples=3, seed=1)
+    assert len(mc["index"]) == 3 and all(3.0 <= k < 4.0 for k in mc["controller.k"])
+    with pytest.raises(fjm.ScenarioError, match="controller.kk"):
+        fjm.sweep(sc, {"controller.kk": [1.0]})

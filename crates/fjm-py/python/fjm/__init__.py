@@ -11,7 +11,9 @@ pandas and MATLAB export. API reference: docs/python.md in the fjm repository.
 from __future__ import annotations
 
 import os
-from typing import Any, Mapping, Optional, Union
+from typing import Any, Dict, Mapping, Optional, Union
+
+import numpy as np
 
 from ._fjm import (
     __version__,
@@ -27,6 +29,7 @@ from ._fjm import (
     ScenarioError,
     UrdfError,
     _run,
+    _sweep,
 )
 from ._result import RunResult
 
@@ -44,6 +47,7 @@ __all__ = [
     "ScenarioError",
     "UrdfError",
     "run",
+    "sweep",
 ]
 
 
@@ -87,3 +91,42 @@ def run(
         err.result = result
         raise err
     return result
+
+
+def sweep(
+    scenario: Union[str, os.PathLike, Mapping[str, Any]],
+    params: Mapping[str, Any],
+    *,
+    samples: Optional[int] = None,
+    seed: int = 0,
+    force: bool = False,
+    base_dir: Optional[Union[str, os.PathLike]] = None,
+) -> Dict[str, Any]:
+    """Runs a parameter sweep in parallel, as ``fjm sweep``, and returns its table.
+
+    params: ``{"dotted.path": [v1, v2, ...]}`` for a grid (the Cartesian product), or with
+        ``samples=N`` a Monte Carlo draw of N runs where ``(lo, hi)`` tuples are uniform ranges
+        (``seed`` makes it reproducible).
+
+    Returns the columns of the sweep CSV (``index``, one per parameter, ``status``, ``error``,
+    the metrics), name → numpy array (floats where every entry is a number or empty, else
+    strings); ``pandas.DataFrame(table)`` makes a data frame. Raises ``fjm.ScenarioError``
+    (``fjm.PrecheckError`` is not used here: a refused point raises ``ScenarioError`` naming it
+    unless ``force=True``).
+    """
+    header, rows = _sweep(
+        scenario,
+        dict(params),
+        samples=samples,
+        seed=seed,
+        force=force,
+        base_dir=None if base_dir is None else os.fspath(base_dir),
+    )
+    table: Dict[str, Any] = {}
+    for j, name in enumerate(header):
+        col = [r[j] for r in rows]
+        try:
+            table[name] = np.array([float(v) if v != "" else np.nan for v in col], dtype=float)
+        except ValueError:
+            table[name] = np.array(col, dtype=object)
+    return table

@@ -130,3 +130,13 @@ def _run(
     force: bool = False,
     base_dir: Optional[str] = None,
 ) -> RunData: ...
+
+def _sweep(
+    scenario: Union[PathOrText, Mapping[str, Any]],
+    params: Dict[str, Any],
+    *,
+    samples: Optional[int] = None,
+    seed: int = 0,
+    force: bool = False,
+    base_dir: Optional[str] = None,
+) -> Tuple[List[str], List[List[str]]]: ...
