@@ -2,32 +2,8 @@
 //! `fjm check --drives`, drive-file groups, the placeholder gear-ratio warning on stderr, and
 //! the opt-in `--repair-inertia` / `[robot] repair_inertia`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn fjm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fjm")).args(args).env("RUST_BACKTRACE", "1").output().expect("run fjm")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn scratch(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fjm-cli-robot-loading-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let p = dir.join(name);
-    std::fs::write(&p, text).expect("write temp file");
-    p
-}
-
-fn s(p: &Path) -> String {
-    p.display().to_string()
-}
+use fjm_testkit::cli::{arg as s, fjm, scratch_file as scratch, stderr, stdout};
+use fjm_testkit::fixtures::example_robot_data_file;
 
 /// A 2-link arm; `bad` gives `arm` an inertia that violates the triangle inequality; the
 /// elbow's transmission has the placeholder reduction 1.
@@ -66,7 +42,7 @@ gear_ratio = 100.0
 
 #[test]
 fn check_drives_reports_limit_sources_and_the_placeholder_ratio() {
-    let urdf = scratch("two.urdf", &two_link(false));
+    let urdf = scratch("two.urdf", two_link(false));
     let drives = scratch("two.drives.toml", DRIVES);
     let o = fjm(&["check", &s(&urdf), "--drives", &s(&drives)]);
     let (out, err) = (stdout(&o), stderr(&o));
@@ -80,7 +56,7 @@ fn check_drives_reports_limit_sources_and_the_placeholder_ratio() {
     assert!(warnings[0].contains("joint `elbow`") && warnings[0].contains("gear_ratio = 1"), "{err}");
 
     // Set in the file: no warning; "none": no limit, and said so.
-    let drives = scratch("two2.drives.toml", &format!("{DRIVES}[joints.elbow]\ngear_ratio = 1\ninput_limit = \"none\"\n"));
+    let drives = scratch("two2.drives.toml", format!("{DRIVES}[joints.elbow]\ngear_ratio = 1\ninput_limit = \"none\"\n"));
     let o = fjm(&["check", &s(&urdf), "--drives", &s(&drives)]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
@@ -89,7 +65,7 @@ fn check_drives_reports_limit_sources_and_the_placeholder_ratio() {
     assert!(elbow.contains("off in [joints.elbow]"), "{elbow}");
 
     // A group pattern that matches nothing: exit 2, one line naming the pattern.
-    let drives = scratch("two3.drives.toml", &format!("{DRIVES}[groups.wrist]\njoints = [\"wrist_*\"]\nstiffness = 1.0\n"));
+    let drives = scratch("two3.drives.toml", format!("{DRIVES}[groups.wrist]\njoints = [\"wrist_*\"]\nstiffness = 1.0\n"));
     let o = fjm(&["check", &s(&urdf), "--drives", &s(&drives)]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
@@ -98,8 +74,8 @@ fn check_drives_reports_limit_sources_and_the_placeholder_ratio() {
 
 #[test]
 fn repair_inertia_is_opt_in_on_every_robot_command() {
-    let urdf = scratch("bad.urdf", &two_link(true));
-    let drives = scratch("bad.drives.toml", &format!("{DRIVES}[joints.elbow]\ngear_ratio = 50.0\n"));
+    let urdf = scratch("bad.urdf", two_link(true));
+    let drives = scratch("bad.drives.toml", format!("{DRIVES}[joints.elbow]\ngear_ratio = 50.0\n"));
     let u = s(&urdf);
     let d = s(&drives);
     let commands: Vec<Vec<&str>> = vec![
@@ -129,8 +105,8 @@ fn repair_inertia_is_opt_in_on_every_robot_command() {
 
 #[test]
 fn scenario_key_repair_inertia() {
-    let urdf = scratch("sc.urdf", &two_link(true));
-    let drives = scratch("sc.drives.toml", &format!("{DRIVES}[joints.elbow]\ngear_ratio = 50.0\n"));
+    let urdf = scratch("sc.urdf", two_link(true));
+    let drives = scratch("sc.drives.toml", format!("{DRIVES}[joints.elbow]\ngear_ratio = 50.0\n"));
     let scenario = |repair: &str| {
         format!(
             r#"name = "repair"
@@ -155,12 +131,12 @@ plots = false
         )
     };
     let out_dir = std::env::temp_dir().join(format!("fjm-cli-robot-loading-{}-out", std::process::id()));
-    let strict = scratch("strict.toml", &scenario(""));
+    let strict = scratch("strict.toml", scenario(""));
     let o = fjm(&["run", &s(&strict), "--out", &s(&out_dir), "--quiet"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("robot.urdf") && stderr(&o).contains("link `arm`"), "{}", stderr(&o));
 
-    let repaired = scratch("repaired.toml", &scenario("repair_inertia = true"));
+    let repaired = scratch("repaired.toml", scenario("repair_inertia = true"));
     let o = fjm(&["run", &s(&repaired), "--out", &s(&out_dir), "--quiet"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let err = stderr(&o);
@@ -169,21 +145,11 @@ plots = false
     assert!(summary.contains("\"repair_inertia\": true"), "the scenario echo keeps the key");
 }
 
-/// The Allegro hand of example-robot-data (physically impossible inertias): refused by
+/// The Allegro hand of example-robot-data (committed subset; physically impossible inertias): refused by
 /// `fjm check`, loaded with `--repair-inertia`, every repaired link named on stderr.
 #[test]
 fn allegro_hand_with_and_without_repair() {
-    let out = Command::new("python3").args(["-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).output();
-    let dir = out
-        .ok()
-        .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()).join("cmeel.prefix/share/example-robot-data/robots"))
-        .filter(|d| d.is_dir());
-    let Some(dir) = std::env::var_os("FJM_EXAMPLE_ROBOT_DATA").map(PathBuf::from).filter(|d| d.is_dir()).or(dir) else {
-        assert!(std::env::var_os("CI").is_none(), "example-robot-data not found");
-        eprintln!("skipping: example-robot-data not found");
-        return;
-    };
-    let hand = s(&dir.join("allegro_hand_description/urdf/allegro_right_hand.urdf"));
+    let hand = s(&example_robot_data_file("allegro_hand_description/urdf/allegro_right_hand.urdf"));
     let o = fjm(&["check", &hand]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("triangle inequality"), "{}", stderr(&o));

@@ -8,39 +8,11 @@ use fjm_sim::output::written_indices;
 use fjm_sim::sweep::{header, run_points, to_csv};
 use fjm_sim::{execute, ExecuteOptions, LoadedScenario, ScenarioError, Shard, Status, SweepMode, SweepParam, SweepPlan};
 
-/// A short planar2 scenario with absolute robot paths; `extra` is appended, `replace` applied.
+/// fjm-testkit's short planar2 scenario, decimated by 7; `replace` applied, `extra` appended.
 fn text(replace: &[(&str, &str)], extra: &str) -> String {
-    let robots = repo().join("robots/planar2");
-    let mut s = format!(
-        r#"name = "short"
-[robot]
-urdf = "{u}"
-drives = "{d}"
-[reference]
-kind = "consistent"
-trajectory = {{ kind = "signals", joints = [{{ kind = "sine", amplitude = 0.5, omega = 1.0 }}, {{ kind = "sine", amplitude = 0.4, omega = 1.3, phase = 0.5 }}] }}
-[initial]
-offset = [0.05, 0.05]
-[controller]
-kind = "rafsmc"
-[timing]
-duration = 0.2
-control_rate = 2000.0
-plant_step = 5e-4
-[output]
-decimate = 7
-plots = false
-transient = 0.1
-"#,
-        u = robots.join("planar2.urdf").display(),
-        d = robots.join("planar2.drives.toml").display()
-    );
-    for (a, b) in replace {
-        assert!(s.contains(a), "test scenario has no `{a}`");
-        s = s.replacen(a, b, 1);
-    }
-    s.push_str(extra);
-    s
+    let mut all = vec![("decimate = 4", "decimate = 7")];
+    all.extend_from_slice(replace);
+    fjm_testkit::scenario::short_planar2(&all, extra)
 }
 
 fn load(replace: &[(&str, &str)], extra: &str) -> Result<LoadedScenario, ScenarioError> {
@@ -253,7 +225,7 @@ fn a_toml_syntax_error_has_a_line() {
 fn a_short_run_writes_csv_summary_and_plots() {
     let dir = scratch("short-run");
     let l = load(&[("plots = false", "plots = true")], "").unwrap();
-    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: None, force: false }).unwrap();
+    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: None, force: false, report: None }).unwrap();
     assert_eq!(rep.summary.status, Status::Ok);
     assert_eq!(rep.record.len(), 401, "0.2 s at 2 kHz: samples 0 … 400");
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
@@ -282,7 +254,7 @@ fn a_short_run_writes_csv_summary_and_plots() {
 fn a_diverging_run_writes_its_partial_results() {
     let dir = scratch("diverge");
     let l = load(&[], "[disturbances]\nlink_uncertainty = [{ kind = \"state_norm\", c = -1e9 }, { kind = \"zero\" }]\n").unwrap();
-    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false }).unwrap();
+    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false, report: None }).unwrap();
     assert_eq!(rep.summary.status, Status::Diverged);
     assert!(!rep.record.is_empty() && rep.record.len() < 401);
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
@@ -323,9 +295,13 @@ fn shards_of_a_sweep_are_the_sweep() {
 fn a_sweep_value_that_breaks_the_scenario_is_named_before_anything_runs() {
     let base = load(&[], "").unwrap();
     let plan = SweepPlan { params: vec![SweepParam::parse("controller.gamma=0.5,1.5").unwrap()], mode: SweepMode::Grid };
+    let key = |e: fjm_sim::SweepError| match e {
+        fjm_sim::SweepError::Scenario(e) => e.key().to_string(),
+        other => panic!("not a scenario error: {other}"),
+    };
     let e = run_points(&base, &plan.params, &plan.points().unwrap(), true, false).unwrap_err();
-    assert_eq!(e.key(), "controller.gamma", "{e}");
+    assert_eq!(key(e), "controller.gamma");
     let plan = SweepPlan { params: vec![SweepParam::parse("controller.bogus=1").unwrap()], mode: SweepMode::Grid };
     let e = run_points(&base, &plan.params, &plan.points().unwrap(), true, false).unwrap_err();
-    assert_eq!(e.key(), "controller.bogus", "{e}");
+    assert_eq!(key(e), "controller.bogus");
 }

@@ -31,7 +31,6 @@
 mod build;
 mod error;
 mod sections;
-mod spans;
 mod validate;
 
 #[cfg(test)]
@@ -46,12 +45,11 @@ pub use error::ScenarioError;
 pub use sections::{
     InitialSpec, MetricsSpec, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Timing, MAX_PLANT_STEPS,
 };
+pub use validate::MAX_MAGNITUDE;
 
 use crate::collision::CollisionSpec;
 use crate::controllers::ControllerTables;
-use error::{from_toml_error, invalid};
-use fjm_plant::Location;
-use spans::SpanIndex;
+use error::invalid;
 
 /// One closed-loop run, as written in a scenario file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -102,13 +100,10 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] naming the key, with its line and column.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-        if let Err(e) = toml::de::DeTable::parse(text) {
-            let location = e.span().map(|s| Location::from_offset(text, s.start));
-            return Err(ScenarioError::Syntax { origin: origin.to_string(), location, message: e.message().to_string() });
-        }
-        let sc: Scenario = toml::from_str(text).map_err(|e| from_toml_error(&e, origin, Some(text)))?;
-        sc.validate().map_err(|mut e| {
-            e.set_context(origin, Some((&SpanIndex::new(text), text)));
+        let sc: Scenario = fjm_toml::from_str(text).map_err(|e| ScenarioError::from_toml(e, origin))?;
+        let keys = fjm_toml::KeyIndex::new(text);
+        validate::check_numbers(&keys).and_then(|()| sc.validate()).map_err(|mut e| {
+            e.set_context(origin, Some(&keys));
             e
         })?;
         Ok(sc)
