@@ -22,7 +22,7 @@ fn systems() -> Vec<(String, FjmModel)> {
     let mut out = Vec::new();
     for robot in ["planar2", "ur5", "panda"] {
         let r = fjm_urdf::load_urdf(&root.join(format!("robots/{robot}/{robot}.urdf"))).expect("shipped robot");
-        let hints: Vec<DriveHint> = r.drive_hints.iter().cloned().collect();
+        let hints: Vec<DriveHint> = r.drive_hints.to_vec();
         let d = load_drive_file(root.join(format!("robots/{robot}/{robot}.drives.toml")), r.model.joint_names(), &hints)
             .expect("shipped drives");
         out.push((robot.to_string(), FjmModel::new(r.model, d).expect("drives match")));

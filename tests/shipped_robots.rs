@@ -18,7 +18,7 @@ fn repo(p: &str) -> PathBuf {
 fn load(robot: &str) -> FjmModel {
     let stem = robot.rsplit('/').next().unwrap_or(robot);
     let r = fjm::urdf::load_urdf(&repo(&format!("robots/{robot}/{stem}.urdf"))).unwrap();
-    let hints: Vec<DriveHint> = r.drive_hints.iter().cloned().collect();
+    let hints: Vec<DriveHint> = r.drive_hints.to_vec();
     let d = load_drive_file(repo(&format!("robots/{robot}/{stem}.drives.toml")), r.model.joint_names(), &hints).unwrap();
     FjmModel::new(r.model, d).unwrap()
 }

@@ -10,7 +10,7 @@ use super::CliError;
 
 /// The URDF's drive hints in the plant's terms.
 pub fn drive_hints(robot: &Robot) -> Vec<DriveHint> {
-    robot.drive_hints.iter().cloned().collect()
+    robot.drive_hints.to_vec()
 }
 
 /// Reads the drive file for `robot`; its warnings (a placeholder gear ratio, …) are printed
