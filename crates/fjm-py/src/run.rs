@@ -286,7 +286,7 @@ pub fn sweep_scenario(
         None => SweepMode::Grid,
     };
     let plan = SweepPlan { params: ps, mode };
-    let points = plan.points().map_err(ScenarioError::new_err)?;
+    let points = plan.points().map_err(|e| ScenarioError::new_err(line(e)))?;
     let rows = py.detach(|| run_points(&loaded, &plan.params, &points, true, force)).map_err(|e| ScenarioError::new_err(line(e)))?;
     Ok((header(&plan.params), rows.into_iter().map(|r| r.fields).collect()))
 }
