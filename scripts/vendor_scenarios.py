@@ -44,7 +44,7 @@ ROBOTS = {
     "z1": ("z1_description/urdf/z1.urdf", "Unitree Z1, 6-DOF arm with a gripper joint"),
     "ur3": ("ur_description/urdf/ur3_robot.urdf", "Universal Robots UR3, small 6-DOF arm"),
     "talos_arm": ("talos_data/robots/talos_left_arm.urdf", "PAL Talos left arm, 7 DoF with gripper joint"),
-    "baxter": ("baxter_description/urdf/baxter.urdf", "Rethink Baxter, 19-DoF two-arm tree with head pan and prismatic fingers"),
+    "baxter": ("baxter_description/urdf/baxter.urdf", "Rethink Baxter, 17-DoF two-arm tree with head pan and prismatic fingers (19 movable joints; each second finger mimics the first)"),
 }
 
 
@@ -75,16 +75,21 @@ def main() -> None:
         d.mkdir(exist_ok=True)
         urdf = d / f"{name}.urdf"
         shutil.copyfile(src / rel, urdf)
-        model = pin.buildModelFromUrdf(str(urdf))
+        # mimic=True: a <mimic> joint follows its leader (fjm's default), so the degrees of
+        # freedom are the other movable joints (JointModelMimic has nv = 0).
+        model = pin.buildModelFromUrdf(str(urdf), mimic=True)
         data = model.createData()
-        names = [model.names[j] for j in range(1, model.njoints)]
+        dofs = [j for j in range(1, model.njoints) if model.joints[j].nv == 1]
+        joints = [model.joints[j] for j in dofs]
+        names = [model.names[j] for j in dofs]
         n = model.nv
-        prismatic = [model.joints[j].shortname().startswith("JointModelP") for j in range(1, model.njoints)]
+        assert len(dofs) == n, f"{name}: {len(dofs)} independent joints, nv = {n}"
+        prismatic = [jm.shortname().startswith("JointModelP") for jm in joints]
         # Reference: around the middle of each joint's range, nudged off aligned axes.
         offs, amps, omegas, phases = [], [], [], []
         for i in range(n):
-            lo, hi = model.lowerPositionLimit[model.joints[i + 1].idx_q], model.upperPositionLimit[model.joints[i + 1].idx_q]
-            cont = model.joints[i + 1].nq == 2 or not (np.isfinite(lo) and np.isfinite(hi)) or hi - lo > 2 * math.pi
+            lo, hi = model.lowerPositionLimit[joints[i].idx_q], model.upperPositionLimit[joints[i].idx_q]
+            cont = joints[i].nq == 2 or not (np.isfinite(lo) and np.isfinite(hi)) or hi - lo > 2 * math.pi
             if cont:
                 lo, hi = -math.pi, math.pi
             mid = 0.5 * (lo + hi)
@@ -97,14 +102,14 @@ def main() -> None:
             omegas.append(0.8 + 0.1 * (i % 8))
             phases.append(0.4 * i)
         # RMS of the consistent link torque along the reference (rigid RNEA + link damping).
-        drives = [drive_for(model.effortLimit[i], prismatic[i]) for i in range(n)]
+        drives = [drive_for(model.effortLimit[joints[i].idx_v], prismatic[i]) for i in range(n)]
         ts = np.linspace(0, 10, 2001)
         taus = []
         for t in ts:
             qd = np.array([offs[i] + amps[i] * math.sin(omegas[i] * t + phases[i]) for i in range(n)])
             vd = np.array([amps[i] * omegas[i] * math.cos(omegas[i] * t + phases[i]) for i in range(n)])
             ad = np.array([-amps[i] * omegas[i] ** 2 * math.sin(omegas[i] * t + phases[i]) for i in range(n)])
-            qpin = np.concatenate([[math.cos(qd[i]), math.sin(qd[i])] if model.joints[i + 1].nq == 2 else [qd[i]] for i in range(n)])
+            qpin = np.concatenate([[math.cos(qd[i]), math.sin(qd[i])] if joints[i].nq == 2 else [qd[i]] for i in range(n)])
             tau = pin.rnea(model, data, qpin, vd, ad) + np.array([drives[i]["link_damping"] for i in range(n)]) * vd
             taus.append(tau)
         rms = np.sqrt(np.mean(np.array(taus) ** 2, axis=0))

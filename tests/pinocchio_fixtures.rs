@@ -93,9 +93,12 @@ fn check_fixture(path: &Path) -> usize {
         assert!((&d_pin - &dp).norm() <= 1e-9 * (1.0 + dp.norm()), "{name}: mass matrix differs by {:e}", (&d_pin - &dp).norm());
         let mut c = DMatrix::zeros(n, n);
         coriolis_matrix(model, &mut ws, &q, &v, &mut c);
-        let cp = mat(&st["coriolis_matrix"]);
-        let c_pin = DMatrix::from_fn(n, n, |i, j| c[(perm[i], perm[j])]);
-        assert!((&c_pin - &cp).norm() <= 1e-9 * (1.0 + cp.norm()), "{name}: Coriolis matrix differs by {:e}", (&c_pin - &cp).norm());
+        // The mimic fixtures carry no C (Pinocchio's is not consistent with its RNEA there), only C q̇.
+        if let Some(cm) = st.get("coriolis_matrix") {
+            let cp = mat(cm);
+            let c_pin = DMatrix::from_fn(n, n, |i, j| c[(perm[i], perm[j])]);
+            assert!((&c_pin - &cp).norm() <= 1e-9 * (1.0 + cp.norm()), "{name}: Coriolis matrix differs by {:e}", (&c_pin - &cp).norm());
+        }
         let cv = &c * DVector::from_column_slice(&v);
         close(&name, "C q̇", &to_pin(cv.as_slice()), &vec(&st["coriolis_times_v"]));
         let mut out = vec![0.0; n];

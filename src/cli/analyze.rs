@@ -44,6 +44,9 @@ pub struct AnalyzeArgs {
     /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
     #[arg(long = "repair-inertia")]
     pub repair_inertia: bool,
+    /// Mimic joints: `follow` their leader (default; one degree of freedom per group) or stay `independent`.
+    #[arg(long, value_name = "MODE", default_value = "follow")]
+    pub mimic: fjm_urdf::MimicMode,
 }
 
 /// The designed surface and the linear analysis of the smooth part of the loop (and, with a
@@ -105,7 +108,7 @@ fn surface_report(model: &fjm_plant::FjmModel, q: &[f64], args: &AnalyzeArgs, ts
 
 /// Runs `fjm analyze`.
 pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
-    let (_, model) = load_fjm(&args.urdf, &args.drives, args.repair_inertia)?;
+    let (_, model) = load_fjm(&args.urdf, &args.drives, args.repair_inertia, args.mimic)?;
     let n = model.n();
     let q = match &args.q {
         Some(s) => {

@@ -55,6 +55,9 @@ pub struct BenchArgs {
     /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
     #[arg(long = "repair-inertia")]
     pub repair_inertia: bool,
+    /// Mimic joints: `follow` their leader (default; one degree of freedom per group) or stay `independent`.
+    #[arg(long, value_name = "MODE", default_value = "follow")]
+    pub mimic: fjm_urdf::MimicMode,
 }
 
 /// Median ns per call of the plant and of one step of each controller, on states near the
@@ -251,7 +254,7 @@ pub fn states_file(model: &Model<f64>, states: &States) -> String {
 
 /// Runs `fjm bench`.
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    let robot = super::check::load_robot_with(&args.urdf, None, args.repair_inertia)?;
+    let robot = super::check::load_robot_with(&args.urdf, None, args.repair_inertia, args.mimic)?;
     let model = &robot.model;
     let states = States::random(model.nv(), args.states as usize, args.seed);
     if let Some(path) = &args.dump_states {
@@ -260,7 +263,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let mut results: Vec<(String, f64)> =
         time_algorithms(model, &states, args.batches as usize).into_iter().map(|(n, v)| (n.to_string(), v)).collect();
     if let Some(drives) = &args.drives {
-        let (_, fjm) = super::robot::load_fjm(&args.urdf, drives, args.repair_inertia)?;
+        let (_, fjm) = super::robot::load_fjm(&args.urdf, drives, args.repair_inertia, args.mimic)?;
         results.extend(time_fjm(&fjm, &states, args.batches as usize)?);
     }
     if args.json {

@@ -48,6 +48,9 @@ pub struct CheckArgs {
     /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
     #[arg(long = "repair-inertia")]
     pub repair_inertia: bool,
+    /// Mimic joints: `follow` their leader (default; one degree of freedom per group) or stay `independent`.
+    #[arg(long, value_name = "MODE", default_value = "follow")]
+    pub mimic: fjm_urdf::MimicMode,
     /// Print the report as JSON (robot, and with --q the collision report: clearance, closest
     /// pair, contacts with depths, at full f64 precision).
     #[arg(long)]
@@ -57,14 +60,14 @@ pub struct CheckArgs {
 /// Loads a URDF, turning any error into a one-line bad-input error that names the file;
 /// filling missing `<inertial>` from collision shapes at `density` when given, and repairing impossible inertia tensors when `repair` (each repair is printed on stderr as
 /// `warning: …`).
-pub fn load_robot_with(path: &Path, density: Option<f64>, repair: bool) -> Result<Robot, CliError> {
+pub fn load_robot_with(path: &Path, density: Option<f64>, repair: bool, mimic: fjm_urdf::MimicMode) -> Result<Robot, CliError> {
     if let Some(rho) = density {
         if !(rho.is_finite() && rho > 0.0) {
             return Err(CliError::input(format!("--inertia-from-geometry: density must be positive and finite, got {rho}")));
         }
     }
     let fill = density.map(|rho| move |_: &str, c: &[fjm_urdf::LinkCollision]| fjm_collision::inertia_from_geometry(c, rho));
-    let options = fjm_urdf::LoadOptions { fill: fill.as_ref().map(|f| f as fjm_urdf::InertiaFill<'_>), repair_inertia: repair };
+    let options = fjm_urdf::LoadOptions { fill: fill.as_ref().map(|f| f as fjm_urdf::InertiaFill<'_>), repair_inertia: repair, mimic };
     let robot = fjm_urdf::load_urdf_with(path, options).map_err(|e| match e {
         UrdfError::Io { .. } => CliError::input(e.to_string()),
         e => CliError::input(format!("{}: {e}", path.display())),
@@ -77,7 +80,7 @@ pub fn load_robot_with(path: &Path, density: Option<f64>, repair: bool) -> Resul
 
 /// Runs `fjm check`.
 pub fn run(args: &CheckArgs) -> Result<(), CliError> {
-    let robot = load_robot_with(&args.urdf, args.inertia_from_geometry, args.repair_inertia)?;
+    let robot = load_robot_with(&args.urdf, args.inertia_from_geometry, args.repair_inertia, args.mimic)?;
     let q = match &args.q {
         Some(s) => {
             let q = super::parse_vector("--q", s)?;
@@ -247,7 +250,14 @@ pub fn summary(robot: &Robot) -> String {
         compact(g[1], 4),
         compact(g[2], 4)
     );
-    let _ = writeln!(out, "nv = {}", m.nv());
+    match m.coupling() {
+        None => {
+            let _ = writeln!(out, "nv = {}", m.nv());
+        }
+        Some(_) => {
+            let _ = writeln!(out, "nv = {} ({} movable joints, {} follow a leader: <mimic>)", m.nv(), m.nb(), m.nb() - m.nv());
+        }
+    }
 
     let masses = m.body_masses();
     let mut rows: Vec<[String; 6]> = vec![["#", "joint", "type", "axis", "parent -> child", "mass [kg]"].map(String::from)];
@@ -263,13 +273,22 @@ pub fn summary(robot: &Robot) -> String {
             let _ = write!(mass, " (incl. {})", merged.join(", "));
         }
         let axis = format!("{} {} {}", compact(j.axis[0], 4), compact(j.axis[1], 4), compact(j.axis[2], 4));
-        let kind = match &j.mimic {
-            Some(mm) => format!("{} (mimics {})", j.kind, mm.joint),
-            None => j.kind.to_string(),
+        let kind = match (&j.mimic, m.coupling()) {
+            (Some(mm), Some(c)) if c.is_follower(i) => {
+                format!(
+                    "{} (follows {}: × {} + {})",
+                    j.kind,
+                    m.joint_names()[c.dof_of_body(i)],
+                    compact(c.multiplier(i), 6),
+                    compact(c.offset(i), 6)
+                )
+            }
+            (Some(mm), _) => format!("{} (mimics {}, independent)", j.kind, mm.joint),
+            (None, _) => j.kind.to_string(),
         };
         rows.push([i.to_string(), j.name.clone(), kind, axis, format!("{} -> {}", j.parent_link, j.child_link), mass]);
     }
-    if m.nv() > 0 {
+    if m.nb() > 0 {
         let _ = writeln!(out);
         let widths: Vec<usize> = (0..6).map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
         for r in &rows {

@@ -42,6 +42,9 @@ pub struct DynamicsArgs {
     /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
     #[arg(long = "repair-inertia")]
     pub repair_inertia: bool,
+    /// Mimic joints: `follow` their leader (default; one degree of freedom per group) or stay `independent`.
+    #[arg(long, value_name = "MODE", default_value = "follow")]
+    pub mimic: fjm_urdf::MimicMode,
 }
 
 /// Everything `fjm dynamics` computes, in output order.
@@ -92,7 +95,7 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
 
 /// Computes the report for `args` (the robot is loaded from `args.urdf`).
 pub fn compute(args: &DynamicsArgs) -> Result<DynamicsReport, CliError> {
-    let robot = load_robot_with(&args.urdf, None, args.repair_inertia)?;
+    let robot = load_robot_with(&args.urdf, None, args.repair_inertia, args.mimic)?;
     let model = &robot.model;
     let n = model.nv();
     let q = vector("--q", Some(&args.q), n)?;

@@ -32,11 +32,14 @@ pub struct PlantArgs {
     /// Replace physically impossible inertia tensors by the nearest consistent ones (a warning per link).
     #[arg(long = "repair-inertia")]
     pub repair_inertia: bool,
+    /// Mimic joints: `follow` their leader (default; one degree of freedom per group) or stay `independent`.
+    #[arg(long, value_name = "MODE", default_value = "follow")]
+    pub mimic: fjm_urdf::MimicMode,
 }
 
 /// Runs `fjm plant`.
 pub fn run(args: &PlantArgs) -> Result<(), CliError> {
-    let (_, model) = load_fjm(&args.urdf, &args.drives, args.repair_inertia)?;
+    let (_, model) = load_fjm(&args.urdf, &args.drives, args.repair_inertia, args.mimic)?;
     let n = model.n();
     let x = parse_vector("--x", &args.x)?;
     expect_len("--x", &x, 4 * n)

@@ -216,7 +216,7 @@ impl CollisionWorkspace {
         let contacts = Vec::with_capacity(cm.self_pairs.len() + cm.obstacle_pairs.len());
         Self {
             dynamics: Workspace::new(model),
-            body_pose: vec![Pose::IDENTITY; model.nv() + 1],
+            body_pose: vec![Pose::IDENTITY; model.nb() + 1],
             shape_pose: vec![Pose::IDENTITY; cm.shapes.len()],
             shape_center: vec![Vector::ZERO; cm.shapes.len()],
             contacts,
@@ -302,7 +302,7 @@ impl CollisionModel {
             let bound = bound_of(&shape);
             shapes.push(LinkShape { link: c.link.clone(), body, local, shape, bound });
         }
-        let parent = (0..model.nv()).map(|i| model.parent(i)).collect();
+        let parent = (0..model.nb()).map(|i| model.parent(i)).collect();
         let mut cm = Self {
             shapes,
             self_collision: true,
@@ -518,7 +518,7 @@ impl CollisionModel {
         );
         forward_kinematics(model, &mut ws.dynamics, q);
         ws.body_pose[0] = Pose::IDENTITY;
-        for i in 0..model.nv() {
+        for i in 0..model.nb() {
             ws.body_pose[i + 1] = pose_of(ws.dynamics.body_transform(i));
         }
         for (s, shape) in self.shapes.iter().enumerate() {

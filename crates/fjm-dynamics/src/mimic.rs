@@ -221,7 +221,8 @@ mod tests {
 
     #[test]
     fn projections_match_the_matrix() {
-        let c: Coupling<f64> = Coupling { dof: vec![0, 0, 1], multiplier: vec![1.0, -2.0, 1.0], offset: vec![0.0, 0.3, 0.0], leader: vec![0, 2] };
+        let c: Coupling<f64> =
+            Coupling { dof: vec![0, 0, 1], multiplier: vec![1.0, -2.0, 1.0], offset: vec![0.0, 0.3, 0.0], leader: vec![0, 2] };
         let g = c.matrix();
         let m = DMatrix::from_fn(3, 3, |i, j| (1 + i + 2 * j) as f64);
         let mut mr = DMatrix::zeros(2, 2);

@@ -264,6 +264,19 @@ pub enum DriveError {
         /// Where.
         location: Option<Location>,
     },
+    /// A `[joints.NAME]` table, or a group naming exactly, a mimic joint that follows a
+    /// leader: it has no drive of its own (the leader's drive moves both).
+    #[error("{table}: joint `{joint}` mimics `{leader}` and has no drive of its own (the drive of `{leader}` moves both){}; remove it, or load the robot with mimic joints independent (`[robot] mimic = \"independent\"`, `--mimic independent`)", at(.location))]
+    MimicJoint {
+        /// `[joints.NAME]` or `[groups.G]`.
+        table: String,
+        /// The follower.
+        joint: String,
+        /// Its (root) leader.
+        leader: String,
+        /// Where.
+        location: Option<Location>,
+    },
     /// A quantity that must be positive (inertia, stiffness, gear ratio, resistance, gain,
     /// torque constant, input limit).
     #[error("{scope}: {key} must be > 0, got {value}{}", at(.location))]
@@ -655,6 +668,41 @@ pub fn parse_drive_file(toml_text: &str, joint_names: &[String], hints: &[DriveH
 /// # Errors
 /// As [`parse_drive_file`].
 pub fn parse_drive_file_report(toml_text: &str, joint_names: &[String], hints: &[DriveHint]) -> Result<DriveFileReport, DriveError> {
+    parse_drive_file_with_mimics(toml_text, joint_names, hints, &[])
+}
+
+/// A mimic joint that follows a leader and has no drive ([`parse_drive_file_with_mimics`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MimicFollower {
+    /// The follower joint.
+    pub joint: String,
+    /// Its root leader (a name in `joint_names`).
+    pub leader: String,
+}
+
+impl MimicFollower {
+    /// The followers of a rigid model with mimic joints (empty without).
+    pub fn of(model: &fjm_dynamics::Model<f64>) -> Vec<MimicFollower> {
+        let Some(c) = model.coupling() else { return Vec::new() };
+        (0..model.nb())
+            .filter(|&i| c.is_follower(i))
+            .map(|i| MimicFollower { joint: model.body_joint_names()[i].clone(), leader: model.joint_names()[c.dof_of_body(i)].clone() })
+            .collect()
+    }
+}
+
+/// [`parse_drive_file_report`] for a robot whose mimic joints follow a leader: a
+/// `[joints.NAME]` table or a group entry naming a follower exactly is refused
+/// ([`DriveError::MimicJoint`]); patterns match only the independent joints.
+///
+/// # Errors
+/// As [`parse_drive_file`].
+pub fn parse_drive_file_with_mimics(
+    toml_text: &str,
+    joint_names: &[String],
+    hints: &[DriveHint],
+    followers: &[MimicFollower],
+) -> Result<DriveFileReport, DriveError> {
     let reader = Reader { text: toml_text };
     let doc = DeTable::parse(toml_text).map_err(|e| {
         let loc = Location::from_offset(toml_text, e.span().map_or(0, |s| s.start));
@@ -685,6 +733,14 @@ pub fn parse_drive_file_report(toml_text: &str, joint_names: &[String], hints: &
                 for (jname, jvalue) in items {
                     let jname: &str = jname.get_ref();
                     let jloc = reader.loc(jvalue.span());
+                    if let Some(f) = followers.iter().find(|f| f.joint == jname) {
+                        return Err(DriveError::MimicJoint {
+                            table: format!("[joints.{jname}]"),
+                            joint: jname.to_string(),
+                            leader: f.leader.clone(),
+                            location: jloc,
+                        });
+                    }
                     if !joint_names.iter().any(|n| n == jname) {
                         return Err(DriveError::UnknownJoint {
                             joint: jname.to_string(),
@@ -708,7 +764,7 @@ pub fn parse_drive_file_report(toml_text: &str, joint_names: &[String], hints: &
                 let mut items: Vec<_> = t.iter().collect();
                 items.sort_by_key(|(k, _)| k.span().start);
                 for (gname, gvalue) in items {
-                    groups.push(read_group(&reader, gname.get_ref(), gvalue, joint_names)?);
+                    groups.push(read_group(&reader, gname.get_ref(), gvalue, joint_names, followers)?);
                 }
             }
             other => {
@@ -789,7 +845,13 @@ struct Layer<'a> {
     table: &'a RawTable,
 }
 
-fn read_group(reader: &Reader<'_>, name: &str, value: &Spanned<DeValue<'_>>, joint_names: &[String]) -> Result<Group, DriveError> {
+fn read_group(
+    reader: &Reader<'_>,
+    name: &str,
+    value: &Spanned<DeValue<'_>>,
+    joint_names: &[String],
+    followers: &[MimicFollower],
+) -> Result<Group, DriveError> {
     let scope = Scope::Group(name.to_string());
     let location = reader.loc(value.span());
     let DeValue::Table(t) = value.get_ref() else {
@@ -812,6 +874,14 @@ fn read_group(reader: &Reader<'_>, name: &str, value: &Spanned<DeValue<'_>>, joi
         let Some(pattern) = item.get_ref().as_str() else {
             return Err(bad(&format!("must be an array of strings, got {}", describe(item.get_ref())), item_loc));
         };
+        if let Some(f) = followers.iter().find(|f| f.joint == pattern) {
+            return Err(DriveError::MimicJoint {
+                table: format!("[groups.{name}]"),
+                joint: f.joint.clone(),
+                leader: f.leader.clone(),
+                location: item_loc,
+            });
+        }
         let mut any = false;
         for (k, j) in joint_names.iter().enumerate() {
             if glob_match(pattern, j) {
@@ -875,6 +945,21 @@ pub fn load_drive_file_report(path: impl AsRef<Path>, joint_names: &[String], hi
     let path = path.as_ref();
     let text = std::fs::read_to_string(path).map_err(|e| DriveError::Io { path: path.to_path_buf(), message: e.to_string() })?;
     parse_drive_file_report(&text, joint_names, hints)
+}
+
+/// [`load_drive_file_report`] with [`parse_drive_file_with_mimics`].
+///
+/// # Errors
+/// [`DriveError::Io`] if the file cannot be read, else as [`parse_drive_file`].
+pub fn load_drive_file_with_mimics(
+    path: impl AsRef<Path>,
+    joint_names: &[String],
+    hints: &[DriveHint],
+    followers: &[MimicFollower],
+) -> Result<DriveFileReport, DriveError> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|e| DriveError::Io { path: path.to_path_buf(), message: e.to_string() })?;
+    parse_drive_file_with_mimics(&text, joint_names, hints, followers)
 }
 
 /// Both a gain key and an electrics key in one table. For `[defaults]` (`include_gear =

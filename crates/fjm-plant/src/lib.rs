@@ -67,8 +67,8 @@ pub mod perturbation;
 
 pub use disturbance::{Channel, DisturbanceInputs, Disturbances, EvalContext, Term};
 pub use drive_file::{
-    glob_match, load_drive_file, load_drive_file_report, parse_drive_file, parse_drive_file_report, DriveError, DriveFileReport, DriveHint,
-    LimitSource, Location, Scope,
+    glob_match, load_drive_file, load_drive_file_report, load_drive_file_with_mimics, parse_drive_file, parse_drive_file_report,
+    parse_drive_file_with_mimics, DriveError, DriveFileReport, DriveHint, LimitSource, Location, MimicFollower, Scope,
 };
 pub use drives::{Drive, DriveKind, Electrics, InputKind};
 pub use error::PlantError;

@@ -152,6 +152,28 @@ fn unknown_joint_name() {
     assert!(msg.contains("unknown joint `elbw`") && msg.contains("did you mean `elbow`") && msg.contains("shoulder, elbow"), "{msg}");
 }
 
+fn followers() -> Vec<fjm_plant::MimicFollower> {
+    vec![fjm_plant::MimicFollower { joint: "finger2".into(), leader: "elbow".into() }]
+}
+
+#[test]
+fn a_table_for_a_mimic_follower_is_refused_naming_it_and_its_leader() {
+    let text = format!("{BASE}[joints.finger2]\nstiffness = 1.0\n");
+    let e = fjm_plant::parse_drive_file_with_mimics(&text, &planar(), &[], &followers()).unwrap_err();
+    let DriveError::MimicJoint { ref joint, ref leader, location, .. } = e else { panic!("{e:?}") };
+    assert_eq!((joint.as_str(), leader.as_str()), ("finger2", "elbow"));
+    assert_eq!(location.unwrap().line, 6);
+    let msg = e.to_string();
+    assert!(msg.contains("[joints.finger2]") && msg.contains("mimics `elbow`") && msg.contains("independent"), "{msg}");
+    // Named exactly in a group: refused too; a pattern matches only the independent joints.
+    let text = format!("{BASE}[groups.g]\njoints = [\"shoulder\", \"finger2\"]\nstiffness = 1.0\n");
+    let e = fjm_plant::parse_drive_file_with_mimics(&text, &planar(), &[], &followers()).unwrap_err();
+    assert!(matches!(&e, DriveError::MimicJoint { table, .. } if table == "[groups.g]"), "{e:?}");
+    let text = format!("{BASE}[groups.g]\njoints = [\"*\"]\nlink_damping = 0.1\n");
+    let r = fjm_plant::parse_drive_file_with_mimics(&text, &planar(), &[], &followers()).unwrap();
+    assert_eq!(r.drives.len(), 2);
+}
+
 #[test]
 fn movable_joint_without_complete_drive() {
     let e = err("[joints.shoulder]\nrotor_inertia = 1e-5\ngear_ratio = 100\nstiffness = 10\nmotor_damping = 0\n");

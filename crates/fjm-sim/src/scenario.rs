@@ -34,7 +34,7 @@ use fjm_control::{
     build_controller, ConsistentReference, ControlError, ControllerSpec, ExplicitReference, LinkTrajectory, Reference, Signal,
 };
 use fjm_dynamics::{rnea, Workspace};
-use fjm_plant::{load_drive_file, Channel, Disturbances, DriveHint, FjmModel, Location, Perturbation, PlantError, Term};
+use fjm_plant::{Channel, Disturbances, DriveHint, FjmModel, Location, Perturbation, PlantError, Term};
 use serde::{Deserialize, Serialize};
 
 use crate::collision::{CollisionMonitor, CollisionSpec};
@@ -96,6 +96,35 @@ pub struct RobotFiles {
     /// (`fjm_urdf::LoadOptions::repair_inertia`; default false: such a URDF is refused).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub repair_inertia: bool,
+    /// What a URDF `<mimic>` joint does: `"follow"` its leader (default: one degree of
+    /// freedom for the group, `q_f = multiplier · q_leader + offset`) or stay `"independent"`.
+    #[serde(default, skip_serializing_if = "MimicSetting::is_follow")]
+    pub mimic: MimicSetting,
+}
+
+/// `[robot] mimic` ([`fjm_urdf::MimicMode`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MimicSetting {
+    /// Mimic joints follow their leader.
+    #[default]
+    Follow,
+    /// Mimic joints are independent degrees of freedom.
+    Independent,
+}
+
+impl MimicSetting {
+    fn is_follow(&self) -> bool {
+        *self == MimicSetting::Follow
+    }
+
+    /// The loader's mode.
+    pub fn mode(self) -> fjm_urdf::MimicMode {
+        match self {
+            MimicSetting::Follow => fjm_urdf::MimicMode::Follow,
+            MimicSetting::Independent => fjm_urdf::MimicMode::Independent,
+        }
+    }
 }
 
 /// One value for every joint, or one per joint.
@@ -722,7 +751,11 @@ impl LoadedScenario {
     /// The robot as `[robot]` says (`repair_inertia` applied).
     fn load_robot(&self) -> Result<fjm_urdf::Robot, ScenarioError> {
         let urdf = self.urdf_path();
-        let options = fjm_urdf::LoadOptions { repair_inertia: self.scenario.robot.repair_inertia, ..Default::default() };
+        let options = fjm_urdf::LoadOptions {
+            repair_inertia: self.scenario.robot.repair_inertia,
+            mimic: self.scenario.robot.mimic.mode(),
+            ..Default::default()
+        };
         fjm_urdf::load_urdf_with(&urdf, options).map_err(|e| invalid("robot.urdf", format!("cannot load `{}`: {e}", urdf.display())))
     }
 
@@ -738,7 +771,8 @@ impl LoadedScenario {
             let urdf = self.urdf_path();
             let mut out: Vec<String> = robot.repaired_inertia.iter().map(|r| format!("{}: {r}", urdf.display())).collect();
             let drives_path = self.drives_path();
-            let report = fjm_plant::load_drive_file_report(&drives_path, robot.model.joint_names(), &hints_of(&robot))
+            let followers = fjm_plant::MimicFollower::of(&robot.model);
+            let report = fjm_plant::load_drive_file_with_mimics(&drives_path, robot.model.joint_names(), &hints_of(&robot), &followers)
                 .map_err(|e| invalid("robot.drives", format!("`{}`: {e}", drives_path.display())))?;
             out.extend(report.warnings.iter().map(|w| format!("{}: {w}", drives_path.display())));
             Ok(out)
@@ -750,7 +784,9 @@ impl LoadedScenario {
         let robot = self.load_robot()?;
         let hints = hints_of(&robot);
         let drives_path = self.drives_path();
-        let mut drives = load_drive_file(&drives_path, robot.model.joint_names(), &hints)
+        let followers = fjm_plant::MimicFollower::of(&robot.model);
+        let mut drives = fjm_plant::load_drive_file_with_mimics(&drives_path, robot.model.joint_names(), &hints, &followers)
+            .map(|r| r.drives)
             .map_err(|e| invalid("robot.drives", format!("`{}`: {e}", drives_path.display())))?;
         let n = robot.model.nv();
         if let Some(l) = &self.scenario.plant.input_limit {
