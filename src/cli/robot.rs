@@ -10,11 +10,7 @@ use super::CliError;
 
 /// The URDF's drive hints in the plant's terms.
 pub fn drive_hints(robot: &Robot) -> Vec<DriveHint> {
-    robot
-        .drive_hints
-        .iter()
-        .map(|h| DriveHint { joint: h.joint.clone(), rotor_inertia: h.rotor_inertia, gear_ratio: h.gear_ratio, effort: h.effort })
-        .collect()
+    robot.drive_hints.iter().cloned().collect()
 }
 
 /// Reads the drive file for `robot`; its warnings (a placeholder gear ratio, …) are printed

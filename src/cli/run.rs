@@ -2,7 +2,8 @@
 //!
 //! Without a file it runs the embedded default, `scenarios/planar2_tracking.toml` (design
 //! note §3.2 case 1), with its robot paths resolved in this repository. Results go to `DIR`
-//! (default `out/<scenario name>/`): `trajectory.csv`, `summary.json` and the plots. Exit 0 on
+//! (default `out/<scenario name>/`): `trajectory.csv`, `summary.json`, the plots and `report.html`
+//! (docs/report.md). Exit 0 on
 //! success, 2 for a bad scenario (nothing runs), 1 when the run diverges (the results computed
 //! up to then are written, `summary.json` says `"status": "diverged"`).
 
@@ -32,6 +33,9 @@ pub struct RunArgs {
     /// Do not draw plots (overrides `[output] plots`).
     #[arg(long)]
     pub no_plots: bool,
+    /// Do not write report.html (overrides `[output] report`).
+    #[arg(long)]
+    pub no_report: bool,
     /// Run even when the pre-run sampled-data check refuses the controller design.
     #[arg(long)]
     pub force: bool,
@@ -103,28 +107,36 @@ pub fn table(s: &Summary, dir: &Path) -> String {
     );
     let tr = format!("t ≥ {} s", m.transient);
     let _ = writeln!(o, "  {:<38} {:>12} {:>12}", "", "whole run", tr);
-    for (label, e) in [
-        ("link error ‖q − q_d‖ [rad]", &m.link_error),
-        ("motor error ‖r(θm − θm_d)‖ [rad]", &m.motor_error_link_side),
-        ("deflection error [rad]", &m.deflection_error),
+    // Values by their column names (fjm_sim::Metrics::columns, shared with sweeps and compare).
+    let v = |name: &str| m.value(name);
+    for (label, [rms, rms_after, max, max_after]) in [
+        ("link error ‖q − q_d‖ [rad]", ["link_rms", "link_rms_after_transient", "link_max", "link_max_after_transient"]),
+        (
+            "motor error ‖r(θm − θm_d)‖ [rad]",
+            ["motor_rms_link_side", "motor_rms_link_side_after_transient", "motor_max_link_side", "motor_max_link_side_after_transient"],
+        ),
+        (
+            "deflection error [rad]",
+            ["deflection_rms", "deflection_rms_after_transient", "deflection_max", "deflection_max_after_transient"],
+        ),
     ] {
-        let _ = writeln!(o, "  {:<34} RMS {:>12} {:>12}", label, num(e.rms), opt(e.rms_after_transient));
-        let _ = writeln!(o, "  {:<34} max {:>12} {:>12}", "", num(e.max), opt(e.max_after_transient));
+        let _ = writeln!(o, "  {:<34} RMS {:>12} {:>12}", label, opt(v(rms)), opt(v(rms_after)));
+        let _ = writeln!(o, "  {:<34} max {:>12} {:>12}", "", opt(v(max)), opt(v(max_after)));
     }
-    let _ = writeln!(o, "  {:<38} {:>12}   peak {}", "input RMS", num(m.input_rms), num(m.input_peak));
-    let _ = writeln!(o, "  {:<38} {:>12}", "chattering index Σ|ΔU|/T [1/s]", num(m.chattering_index));
-    let _ = writeln!(o, "  {:<38} {:>12}", "saturation fraction", num(m.saturation_fraction));
-    if let Some(r) = &m.sliding {
+    let _ = writeln!(o, "  {:<38} {:>12}   peak {}", "input RMS", opt(v("input_rms")), opt(v("input_peak")));
+    let _ = writeln!(o, "  {:<38} {:>12}", "chattering index Σ|ΔU|/T [1/s]", opt(v("chattering_index")));
+    let _ = writeln!(o, "  {:<38} {:>12}", "saturation fraction", opt(v("saturation_fraction")));
+    if m.sliding.is_some() {
         let _ = writeln!(
             o,
             "  {:<38} {:>12}   (‖s‖ ≤ {}, max ‖s‖ {})",
             "reaching time of s [s]",
-            opt(r.reaching_time),
-            num(r.tolerance),
-            num(r.max_norm)
+            opt(v("reaching_time")),
+            opt(v("reaching_tolerance")),
+            opt(v("sliding_max_norm"))
         );
     }
-    let _ = writeln!(o, "  {:<38} {:>12}   (‖q − q_d‖ ≤ {})", "settling time [s]", opt(m.settling_time), m.settling_band);
+    let _ = writeln!(o, "  {:<38} {:>12}   (‖q − q_d‖ ≤ {})", "settling time [s]", opt(v("settling_time")), m.settling_band);
     if let Some(p) = &s.predictions {
         let _ = writeln!(
             o,
@@ -169,8 +181,16 @@ pub fn default_out(name: &str) -> PathBuf {
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let loaded = load(args.scenario.as_deref())?;
     let dir = args.out.clone().unwrap_or_else(|| default_out(&loaded.scenario.name));
-    let report = execute(&loaded, &ExecuteOptions { out_dir: dir.clone(), plots: args.no_plots.then_some(false), force: args.force })
-        .map_err(sim_error)?;
+    let report = execute(
+        &loaded,
+        &ExecuteOptions {
+            out_dir: dir.clone(),
+            plots: args.no_plots.then_some(false),
+            force: args.force,
+            report: args.no_report.then_some(false),
+        },
+    )
+    .map_err(sim_error)?;
     let s = &report.summary;
     if !args.quiet || s.status != Status::Ok {
         print!("{}", table(s, &dir));

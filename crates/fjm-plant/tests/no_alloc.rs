@@ -1,61 +1,16 @@
 //! The hot calls do not allocate: `derivatives` (with and without disturbances), `drift`,
-//! `energy` and an RK4 step, counted by a global allocator (this thread only).
-#![allow(unsafe_code)]
+//! `energy` and an RK4 step, counted by fjm-testkit's allocator (this thread only).
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use common::planar2;
 use fjm_plant::{Channel, DisturbanceInputs, Disturbances, PlantWorkspace, Rk4, Term};
+use fjm_testkit::alloc::allocations;
 
-struct Counting;
-
-thread_local! {
-    static COUNT: Cell<Option<usize>> = const { Cell::new(None) };
-}
-
-fn note() {
-    // try_with: the thread-local may already be gone during thread teardown.
-    let _ = COUNT.try_with(|c| {
-        if let Some(n) = c.get() {
-            c.set(Some(n + 1));
-        }
-    });
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static ALLOC: Counting = Counting;
-
-fn allocations(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(Some(0)));
-    f();
-    COUNT.with(|c| c.replace(None)).unwrap()
-}
+fjm_testkit::counting_allocator!();
 
 #[test]
 fn hot_calls_do_not_allocate() {
-    assert!(allocations(|| drop(std::hint::black_box(vec![1u8; 16]))) > 0, "the counter counts");
-
     let p = planar2();
     let mut ws = PlantWorkspace::new(&p);
     let (x0, u) = p.equilibrium(&mut ws, &[0.3, -0.2]);
@@ -85,4 +40,31 @@ fn hot_calls_do_not_allocate() {
         }
     });
     assert_eq!(n, 0, "hot calls allocated {n} times");
+}
+
+/// A plant whose rigid model has mimic joints (reduced coordinates, Cholesky forward dynamics).
+#[test]
+fn hot_calls_do_not_allocate_with_mimic_joints() {
+    let rigid = fjm_dynamics::random::random_mimic_model(6, 3, fjm_dynamics::random::Topology::Chain, false);
+    let n = rigid.nv();
+    assert!(n < rigid.nb());
+    let drive = fjm_plant::Drive::motor_torque(2e-5, 100.0, 2000.0, 2e-5, 0.05);
+    let p = fjm_plant::FjmModel::new(rigid, vec![drive; n]).unwrap();
+    let mut ws = PlantWorkspace::new(&p);
+    let (x0, u) = p.equilibrium(&mut ws, &vec![0.2; n]);
+    let mut xdot = vec![0.0; 4 * n];
+    let mut x = x0.clone();
+    let mut rk = Rk4::new(4 * n);
+    p.derivatives(&mut ws, 0.0, &x0, &u, &DisturbanceInputs::NONE, &mut xdot);
+    // at the static equilibrium the link and motor accelerations vanish
+    assert!(xdot.iter().all(|v| v.abs() < 1e-8), "{xdot:?}");
+    let k = allocations(|| {
+        p.derivatives(&mut ws, 0.0, &x0, &u, &DisturbanceInputs::NONE, &mut xdot);
+        std::hint::black_box(p.energy(&mut ws, &x0));
+        let mut f = |t: f64, x: &[f64], xd: &mut [f64]| p.derivatives(&mut ws, t, x, &u, &DisturbanceInputs::NONE, xd);
+        for s in 0..10 {
+            rk.step(&mut f, s as f64 * 1e-4, 1e-4, &mut x).unwrap();
+        }
+    });
+    assert_eq!(k, 0, "hot calls allocated {k} times");
 }

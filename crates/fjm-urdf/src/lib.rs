@@ -18,6 +18,8 @@
 //!   degree of freedom instead (Pinocchio's default), with a warning per joint. A `<mimic>` on
 //!   a fixed joint is ignored; a `<mimic>` naming a joint that does not exist, itself or a
 //!   fixed joint, and a cycle of mimics, are errors;
+//! - `<collision>` and `<visual>` (with material colours) are read as plain data
+//!   ([`Robot::collisions`], [`Robot::visuals`]; [`mesh`] resolves mesh file names);
 //! - meshes, `package://` references, `<gazebo>` and `<dynamics>` do not enter the rigid
 //!   dynamics; `<transmission>` only yields [`DriveHint`]s (Drake's `drake:rotor_inertia`,
 //!   `drake:gear_ratio`, ROS `mechanicalReduction`).
@@ -56,6 +58,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod mesh;
 pub mod repair;
 mod xml;
 
@@ -90,6 +93,9 @@ pub struct Robot {
     pub source: Option<PathBuf>,
     /// Every `<collision>` element, as written (plain data; `fjm-collision` makes shapes).
     pub collisions: Vec<LinkCollision>,
+    /// Every `<visual>` element that reads (plain data, for drawing; a bad one is a warning),
+    /// in document order, with the colour of a material referenced by name resolved.
+    pub visuals: Vec<LinkVisual>,
     /// Links without `<inertial>` whose mass properties were filled in by
     /// [`parse_urdf_filling_inertia`] (empty otherwise), in document order.
     pub filled_inertia: Vec<String>,
@@ -113,7 +119,37 @@ pub struct LinkCollision {
     pub geometry: CollisionGeometry,
 }
 
-/// A URDF collision geometry (centred at its frame; a cylinder's axis is z).
+/// One `<visual>` element of a link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkVisual {
+    /// The link it belongs to.
+    pub link: String,
+    /// `<visual name>`, when given.
+    pub name: Option<String>,
+    /// `<origin xyz>`: the geometry frame's position in the link frame (m).
+    pub xyz: [f64; 3],
+    /// `<origin rpy>`: roll, pitch, yaw of the geometry frame (rad).
+    pub rpy: [f64; 3],
+    /// The geometry (the same kinds as a `<collision>`).
+    pub geometry: CollisionGeometry,
+    /// `<material>`, when given.
+    pub material: Option<VisualMaterial>,
+}
+
+/// The `<material>` of a `<visual>`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VisualMaterial {
+    /// `<material name>`.
+    pub name: Option<String>,
+    /// Red, green, blue, alpha in [0, 1]: the inline `<color rgba>`, else that of the
+    /// top-level `<material>` of the same name; `None` when neither gives one.
+    pub rgba: Option<[f64; 4]>,
+    /// `<texture filename>`, as written (not read).
+    pub texture: Option<String>,
+}
+
+/// A URDF geometry of a `<collision>` or `<visual>` (centred at its frame; a cylinder's axis
+/// is z).
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum CollisionGeometry {
@@ -143,22 +179,9 @@ pub enum CollisionGeometry {
     },
 }
 
-/// Drive data for one movable joint from the URDF's `<transmission>` elements. These are
-/// hints: the drive side file is the authority for the flexible-joint plant.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DriveHint {
-    /// The joint.
-    pub joint: String,
-    /// Rotor inertia about the motor axis (kg·m²), Drake's `<drake:rotor_inertia value>`.
-    pub rotor_inertia: Option<f64>,
-    /// Gear ratio N (motor turns per joint turn), Drake's `<drake:gear_ratio value>` or ROS
-    /// `<mechanicalReduction>`, as written (ROS uses a negative value to reverse the sense).
-    pub gear_ratio: Option<f64>,
-    /// `<limit effort>`: the largest joint-side effort (N·m for a revolute joint, N for a
-    /// prismatic one), including `continuous` joints; `None` when there is no `<limit>` or
-    /// its effort is 0 or infinite (no limit).
-    pub effort: Option<f64>,
-}
+/// Drive data for one movable joint from the URDF's `<transmission>` elements (the one type
+/// the plant's drive-file reader takes too).
+pub use fjm_dynamics::DriveHint;
 
 /// The URDF type of a movable joint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -347,6 +370,12 @@ fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
     }
 
     let collisions: Vec<LinkCollision> = facts.links.iter().flat_map(|lf| lf.collisions.iter().cloned()).collect();
+    let mut visuals: Vec<LinkVisual> = facts.links.iter().flat_map(|lf| lf.visuals.iter().cloned()).collect();
+    for m in visuals.iter_mut().filter_map(|v| v.material.as_mut()) {
+        if m.rgba.is_none() {
+            m.rgba = m.name.as_ref().and_then(|n| facts.materials.iter().find(|(k, _)| k == n)).map(|(_, c)| *c);
+        }
+    }
     let mut filled_inertia = Vec::new();
     let mut repaired_inertia = Vec::new();
     let mut b = ModelBuilder::new();
@@ -394,7 +423,7 @@ fn parse(xml: &str, options: LoadOptions<'_>) -> Result<Robot, UrdfError> {
             h.effort = (e.is_finite() && e > 0.0).then_some(e);
         }
     }
-    Ok(Robot { name: u.name, model, joints, drive_hints, warnings, source: None, collisions, filled_inertia, repaired_inertia })
+    Ok(Robot { name: u.name, model, joints, drive_hints, warnings, source: None, collisions, visuals, filled_inertia, repaired_inertia })
 }
 
 /// `<inertial>` to the builder's form: inertia rotated from the `<origin rpy>` frame to the
