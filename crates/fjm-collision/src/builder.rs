@@ -80,7 +80,7 @@ impl CollisionModelBuilder {
             let bound = bound_of(&shape);
             shapes.push(LinkShape { link: c.link.clone(), body, local, shape, bound });
         }
-        let parent = (0..model.nv()).map(|i| model.parent(i)).collect();
+        let parent = (0..model.nb()).map(|i| model.parent(i)).collect();
         Ok(Self {
             shapes,
             links,

@@ -69,7 +69,7 @@ impl CollisionWorkspace {
     pub fn new(model: &Model<f64>, cm: &CollisionModel) -> Self {
         Self {
             dynamics: Workspace::new(model),
-            body_pose: vec![Pose::IDENTITY; model.nv() + 1],
+            body_pose: vec![Pose::IDENTITY; model.nb() + 1],
             shape_pose: vec![Pose::IDENTITY; cm.shapes.len()],
             shape_center: vec![Vector::ZERO; cm.shapes.len()],
             pairs: cm.n_pairs(),
@@ -96,18 +96,18 @@ impl CollisionModel {
     /// bodies, shapes or pairs).
     pub fn check(&self, model: &Model<f64>, ws: &mut CollisionWorkspace, q: &[f64]) -> Check {
         assert!(
-            ws.body_pose.len() == model.nv() + 1 && ws.shape_pose.len() == self.shapes.len() && ws.pairs == self.n_pairs(),
+            ws.body_pose.len() == model.nb() + 1 && ws.shape_pose.len() == self.shapes.len() && ws.pairs == self.n_pairs(),
             "workspace built for {} bodies, {} shapes and {} pairs; the model has {}, {} and {}",
             ws.body_pose.len() - 1,
             ws.shape_pose.len(),
             ws.pairs,
-            model.nv(),
+            model.nb(),
             self.shapes.len(),
             self.n_pairs()
         );
         forward_kinematics(model, &mut ws.dynamics, q);
         ws.body_pose[0] = Pose::IDENTITY;
-        for i in 0..model.nv() {
+        for i in 0..model.nb() {
             ws.body_pose[i + 1] = pose_of(ws.dynamics.body_transform(i));
         }
         for (s, shape) in self.shapes.iter().enumerate() {

@@ -41,3 +41,30 @@ fn hot_calls_do_not_allocate() {
     });
     assert_eq!(n, 0, "hot calls allocated {n} times");
 }
+
+/// A plant whose rigid model has mimic joints (reduced coordinates, Cholesky forward dynamics).
+#[test]
+fn hot_calls_do_not_allocate_with_mimic_joints() {
+    let rigid = fjm_dynamics::random::random_mimic_model(6, 3, fjm_dynamics::random::Topology::Chain, false);
+    let n = rigid.nv();
+    assert!(n < rigid.nb());
+    let drive = fjm_plant::Drive::motor_torque(2e-5, 100.0, 2000.0, 2e-5, 0.05);
+    let p = fjm_plant::FjmModel::new(rigid, vec![drive; n]).unwrap();
+    let mut ws = PlantWorkspace::new(&p);
+    let (x0, u) = p.equilibrium(&mut ws, &vec![0.2; n]);
+    let mut xdot = vec![0.0; 4 * n];
+    let mut x = x0.clone();
+    let mut rk = Rk4::new(4 * n);
+    p.derivatives(&mut ws, 0.0, &x0, &u, &DisturbanceInputs::NONE, &mut xdot);
+    // at the static equilibrium the link and motor accelerations vanish
+    assert!(xdot.iter().all(|v| v.abs() < 1e-8), "{xdot:?}");
+    let k = allocations(|| {
+        p.derivatives(&mut ws, 0.0, &x0, &u, &DisturbanceInputs::NONE, &mut xdot);
+        std::hint::black_box(p.energy(&mut ws, &x0));
+        let mut f = |t: f64, x: &[f64], xd: &mut [f64]| p.derivatives(&mut ws, t, x, &u, &DisturbanceInputs::NONE, xd);
+        for s in 0..10 {
+            rk.step(&mut f, s as f64 * 1e-4, 1e-4, &mut x).unwrap();
+        }
+    });
+    assert_eq!(k, 0, "hot calls allocated {k} times");
+}

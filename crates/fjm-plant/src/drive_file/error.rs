@@ -142,6 +142,19 @@ pub enum DriveError {
         /// Where.
         location: Option<Location>,
     },
+    /// A `[joints.NAME]` table, or a group naming exactly, a mimic joint that follows a
+    /// leader: it has no drive of its own (the leader's drive moves both).
+    #[error("{table}: joint `{joint}` mimics `{leader}` and has no drive of its own (the drive of `{leader}` moves both){}; remove it, or load the robot with mimic joints independent (`[robot] mimic = \"independent\"`, `--mimic independent`)", at(.location))]
+    MimicJoint {
+        /// `[joints.NAME]` or `[groups.G]`.
+        table: String,
+        /// The follower.
+        joint: String,
+        /// Its (root) leader.
+        leader: String,
+        /// Where.
+        location: Option<Location>,
+    },
     /// A quantity that must be positive (inertia, stiffness, gear ratio, resistance, gain,
     /// torque constant, input limit).
     #[error("{scope}: {key} must be > 0, got {value}{}", at(.location))]

@@ -183,6 +183,7 @@ pub(super) fn read_group(
     name: &str,
     value: &Spanned<DeValue<'_>>,
     joint_names: &[String],
+    followers: &[super::MimicFollower],
 ) -> Result<Group, DriveError> {
     let scope = Scope::Group(name.to_string());
     let location = reader.loc(value.span());
@@ -206,6 +207,14 @@ pub(super) fn read_group(
         let Some(pattern) = item.get_ref().as_str() else {
             return Err(bad(&format!("must be an array of strings, got {}", describe(item.get_ref())), item_loc));
         };
+        if let Some(f) = followers.iter().find(|f| f.joint == pattern) {
+            return Err(DriveError::MimicJoint {
+                table: format!("[groups.{name}]"),
+                joint: f.joint.clone(),
+                leader: f.leader.clone(),
+                location: item_loc,
+            });
+        }
         let mut any = false;
         for (k, j) in joint_names.iter().enumerate() {
             if glob_match(pattern, j) {

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use fjm_control::{build_controller, ConsistentReference, ExplicitReference, Reference};
 use fjm_dynamics::{rnea, Workspace};
-use fjm_plant::{load_drive_file, Channel, FjmModel, PlantError};
+use fjm_plant::{Channel, FjmModel, PlantError};
 
 use super::error::{invalid, ScenarioError};
 use super::validate::{control_error, len_is};
@@ -82,7 +82,11 @@ impl LoadedScenario {
     /// The robot as `[robot]` says (`repair_inertia` applied).
     fn load_robot(&self) -> Result<fjm_urdf::Robot, ScenarioError> {
         let urdf = self.urdf_path();
-        let options = fjm_urdf::LoadOptions { repair_inertia: self.scenario.robot.repair_inertia, ..Default::default() };
+        let options = fjm_urdf::LoadOptions {
+            repair_inertia: self.scenario.robot.repair_inertia,
+            mimic: self.scenario.robot.mimic.mode(),
+            ..Default::default()
+        };
         fjm_urdf::load_urdf_with(&urdf, options).map_err(|e| invalid("robot.urdf", format!("cannot load `{}`: {e}", urdf.display())))
     }
 
@@ -98,7 +102,8 @@ impl LoadedScenario {
             let urdf = self.urdf_path();
             let mut out: Vec<String> = robot.repaired_inertia.iter().map(|r| format!("{}: {r}", urdf.display())).collect();
             let drives_path = self.drives_path();
-            let report = fjm_plant::load_drive_file_report(&drives_path, robot.model.joint_names(), &robot.drive_hints)
+            let followers = fjm_plant::MimicFollower::of(&robot.model);
+            let report = fjm_plant::load_drive_file_with_mimics(&drives_path, robot.model.joint_names(), &robot.drive_hints, &followers)
                 .map_err(|e| invalid("robot.drives", format!("`{}`: {e}", drives_path.display())))?;
             out.extend(report.warnings.iter().map(|w| format!("{}: {w}", drives_path.display())));
             Ok(out)
@@ -109,7 +114,9 @@ impl LoadedScenario {
     fn nominal_model_inner(&self) -> Result<FjmModel, ScenarioError> {
         let robot = self.load_robot()?;
         let drives_path = self.drives_path();
-        let mut drives = load_drive_file(&drives_path, robot.model.joint_names(), &robot.drive_hints)
+        let followers = fjm_plant::MimicFollower::of(&robot.model);
+        let mut drives = fjm_plant::load_drive_file_with_mimics(&drives_path, robot.model.joint_names(), &robot.drive_hints, &followers)
+            .map(|r| r.drives)
             .map_err(|e| invalid("robot.drives", format!("`{}`: {e}", drives_path.display())))?;
         let n = robot.model.nv();
         if let Some(l) = &self.scenario.plant.input_limit {

@@ -43,7 +43,8 @@ use serde::{Deserialize, Serialize};
 pub use build::LoadedScenario;
 pub use error::ScenarioError;
 pub use sections::{
-    InitialSpec, MetricsSpec, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Timing, MAX_PLANT_STEPS,
+    InitialSpec, MetricsSpec, MimicSetting, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Timing,
+    MAX_PLANT_STEPS,
 };
 pub use validate::MAX_MAGNITUDE;
 

@@ -23,6 +23,35 @@ pub struct RobotFiles {
     /// (`fjm_urdf::LoadOptions::repair_inertia`; default false: such a URDF is refused).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub repair_inertia: bool,
+    /// What a URDF `<mimic>` joint does: `"follow"` its leader (default: one degree of
+    /// freedom for the group, `q_f = multiplier · q_leader + offset`) or stay `"independent"`.
+    #[serde(default, skip_serializing_if = "MimicSetting::is_follow")]
+    pub mimic: MimicSetting,
+}
+
+/// `[robot] mimic` ([`fjm_urdf::MimicMode`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MimicSetting {
+    /// Mimic joints follow their leader.
+    #[default]
+    Follow,
+    /// Mimic joints are independent degrees of freedom.
+    Independent,
+}
+
+impl MimicSetting {
+    fn is_follow(&self) -> bool {
+        *self == MimicSetting::Follow
+    }
+
+    /// The loader's mode.
+    pub fn mode(self) -> fjm_urdf::MimicMode {
+        match self {
+            MimicSetting::Follow => fjm_urdf::MimicMode::Follow,
+            MimicSetting::Independent => fjm_urdf::MimicMode::Independent,
+        }
+    }
 }
 
 /// One value for every joint, or one per joint.
