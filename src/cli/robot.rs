@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use fjm_plant::{load_drive_file_report, DriveFileReport, DriveHint, FjmModel};
+use fjm_plant::{load_drive_file_with_mimics, DriveFileReport, DriveHint, FjmModel, MimicFollower};
 use fjm_urdf::Robot;
 
 use super::check::load_robot_with;
@@ -16,7 +16,7 @@ pub fn drive_hints(robot: &Robot) -> Vec<DriveHint> {
 /// Reads the drive file for `robot`; its warnings (a placeholder gear ratio, …) are printed
 /// on stderr as `warning: …`.
 pub fn load_drives(robot: &Robot, drives: &Path) -> Result<DriveFileReport, CliError> {
-    let report = load_drive_file_report(drives, robot.model.joint_names(), &drive_hints(robot))
+    let report = load_drive_file_with_mimics(drives, robot.model.joint_names(), &drive_hints(robot), &MimicFollower::of(&robot.model))
         .map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
     for w in &report.warnings {
         eprintln!("warning: {}: {w}", drives.display());
@@ -24,10 +24,10 @@ pub fn load_drives(robot: &Robot, drives: &Path) -> Result<DriveFileReport, CliE
     Ok(report)
 }
 
-/// Loads `urdf` and `drives` into the FJM model (`repair`: `--repair-inertia`); errors are
-/// one-line bad-input errors naming the file, warnings go to stderr.
-pub fn load_fjm(urdf: &Path, drives: &Path, repair: bool) -> Result<(Robot, FjmModel), CliError> {
-    let robot = load_robot_with(urdf, None, repair)?;
+/// Loads `urdf` and `drives` into the FJM model (`repair`: `--repair-inertia`, `mimic`:
+/// `--mimic`); errors are one-line bad-input errors naming the file, warnings go to stderr.
+pub fn load_fjm(urdf: &Path, drives: &Path, repair: bool, mimic: fjm_urdf::MimicMode) -> Result<(Robot, FjmModel), CliError> {
+    let robot = load_robot_with(urdf, None, repair, mimic)?;
     let d = load_drives(&robot, drives)?.drives;
     let model = FjmModel::new(robot.model.clone(), d).map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
     Ok((robot, model))

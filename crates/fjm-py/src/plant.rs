@@ -16,7 +16,7 @@ type Pair<'py, A> = (Bound<'py, A>, Bound<'py, A>);
 
 /// The URDF's drive hints in the plant's terms.
 fn hints(robot: &fjm_urdf::Robot) -> Vec<DriveHint> {
-    robot.drive_hints.iter().cloned().collect()
+    robot.drive_hints.to_vec()
 }
 
 /// Reads a drive file (path, or TOML text: a string with a newline or `=`) for `robot`.

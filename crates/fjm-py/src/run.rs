@@ -85,7 +85,7 @@ pub fn run_scenario(
             (d.clone(), Some(TempDir(d)))
         }
     };
-    let opts = ExecuteOptions { out_dir: dir, plots: Some(plots && out.is_some()), force, report: Some(false) };
+    let opts = ExecuteOptions { out_dir: dir, plots: Some(plots && out.is_some()), force, report: Some(false), ..Default::default() };
     let report = py.detach(|| execute(&loaded, &opts)).map_err(|e| match e {
         SimError::Scenario(e) => ScenarioError::new_err(line(e)),
         e @ SimError::Precheck(_) => PrecheckError::new_err(line(e)),

@@ -327,7 +327,7 @@ impl SampleSink for TrajectoryWriter {
             return;
         }
         let values = std::iter::once(s.t).chain(s.x.iter().chain(s.x_des).chain(s.u).chain(s.diag).chain(s.z).copied());
-        if s.k % self.decimate == 0 {
+        if s.k.is_multiple_of(self.decimate) {
             match Self::write_row(&mut self.out, values) {
                 Ok(()) => self.rows += 1,
                 Err(e) => self.error = Some(e),

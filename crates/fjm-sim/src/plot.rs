@@ -195,9 +195,9 @@ impl SampleSink for PlotTrace {
         v[9 * n..9 * n + nd].copy_from_slice(s.diag);
         v[9 * n + nd..9 * n + nd + s.z.len()].copy_from_slice(s.z);
         let (mut a, mut b, mut d, mut e) = (0.0, 0.0, 0.0, 0.0);
-        for i in 0..n {
+        for (i, &ri) in r.iter().enumerate().take(n) {
             let eq = s.x[i] - s.x_des[i];
-            let et = r[i] * (s.x[n + i] - s.x_des[n + i]);
+            let et = ri * (s.x[n + i] - s.x_des[n + i]);
             a += eq * eq;
             b += et * et;
             d += (eq - et) * (eq - et);

@@ -279,7 +279,7 @@ pub struct Thinned {
 
 /// Keeps the even rows (of `w` values each) of `v`.
 fn keep_even_rows(v: &mut Vec<f64>, w: usize) {
-    let rows = if w == 0 { 0 } else { v.len() / w };
+    let rows = v.len().checked_div(w).unwrap_or(0);
     for r in (0..rows).step_by(2) {
         let (dst, src) = ((r / 2) * w, r * w);
         v.copy_within(src..src + w, dst);
@@ -305,7 +305,7 @@ impl Thinned {
 
 impl SampleSink for Thinned {
     fn sample(&mut self, s: &Sample<'_>) {
-        if s.k % self.stride != 0 {
+        if !s.k.is_multiple_of(self.stride) {
             return;
         }
         if self.record.len() == THINNED_SAMPLES {
@@ -318,7 +318,7 @@ impl SampleSink for Thinned {
             keep_even_rows(&mut r.diag, m);
             keep_even_rows(&mut r.z, nz);
             self.stride *= 2;
-            if s.k % self.stride != 0 {
+            if !s.k.is_multiple_of(self.stride) {
                 return;
             }
         }

@@ -91,7 +91,7 @@ fn planar2(duration: f64, extra: &str) -> LoadedScenario {
 }
 
 fn run(l: &LoadedScenario, dir: &std::path::Path) -> RunReport {
-    execute(l, &ExecuteOptions { out_dir: dir.to_path_buf(), plots: Some(false), force: true, report: None }).unwrap()
+    execute(l, &ExecuteOptions { out_dir: dir.to_path_buf(), plots: Some(false), force: true, report: None, ..Default::default() }).unwrap()
 }
 
 /// The replay's poses are fjm's forward kinematics of q (and of q_d for the ghost) at the
@@ -183,8 +183,11 @@ fn the_report_can_be_turned_off() {
     let rep2 = run(&l, &dir);
     assert!(!dir.join("report.html").exists() && !rep2.summary.files.contains(&"report.html".to_string()));
     assert!(rep.summary.files.contains(&"report.html".to_string()));
-    let off = execute(&planar2(0.05, ""), &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: true, report: Some(false) })
-        .unwrap();
+    let off = execute(
+        &planar2(0.05, ""),
+        &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: true, report: Some(false), ..Default::default() },
+    )
+    .unwrap();
     assert!(!dir.join("report.html").exists() && !off.summary.files.contains(&"report.html".to_string()));
     std::fs::remove_dir_all(&dir).ok();
 }
