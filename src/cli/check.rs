@@ -67,12 +67,7 @@ pub fn load_robot_with(path: &Path, density: Option<f64>, repair: bool, mimic: f
         }
     }
     let fill = density.map(|rho| move |_: &str, c: &[fjm_urdf::LinkCollision]| fjm_collision::inertia_from_geometry(c, rho));
-    let options = fjm_urdf::LoadOptions {
-        fill: fill.as_ref().map(|f| f as fjm_urdf::InertiaFill<'_>),
-        repair_inertia: repair,
-        mimic,
-        ..Default::default()
-    };
+    let options = fjm_urdf::LoadOptions { fill: fill.as_ref().map(|f| f as fjm_urdf::InertiaFill<'_>), repair_inertia: repair, mimic };
     let robot = fjm_urdf::load_urdf_with(path, options).map_err(|e| match e {
         UrdfError::Io { .. } => CliError::input(e.to_string()),
         e => CliError::input(format!("{}: {e}", path.display())),
