@@ -97,7 +97,7 @@ fn interrupt(signal: &str) {
     let samples = s["metrics"]["samples"].as_u64().unwrap();
     assert!(samples > 1000 && samples < 200_001, "{samples}");
     let rows = std::fs::read_to_string(dir.join("res/trajectory.csv")).unwrap().lines().count() - 1;
-    assert_eq!(rows as u64, (samples - 1) / 20 + 1 + u64::from((samples - 1) % 20 != 0), "rows of the samples computed");
+    assert_eq!(rows as u64, (samples - 1) / 20 + 1 + u64::from(!(samples - 1).is_multiple_of(20)), "rows of the samples computed");
     assert!(dir.join("res/errors.png").is_file(), "plots of the partial run");
     assert_eq!(temporaries(&dir), Vec::<PathBuf>::new(), "temporary files left");
     std::fs::remove_dir_all(&dir).ok();
