@@ -88,7 +88,7 @@ fn streaming_peak(intervals: usize) -> usize {
     let out = sim.run_into(None, &mut (&mut traj, &mut (&mut acc, &mut trace)), None);
     assert!(out.divergence.is_none() && !out.interrupted);
     assert_eq!(out.samples, intervals + 1);
-    assert_eq!(traj.finish().unwrap(), (intervals + 1).div_ceil(10) + usize::from(intervals % 10 != 0));
+    assert_eq!(traj.finish().unwrap(), (intervals + 1).div_ceil(10) + usize::from(!intervals.is_multiple_of(10)));
     let m = acc.metrics();
     assert!(m.link_error.rms_after_transient.unwrap() < 1e-2, "{m:?}");
     let peak = PEAK.load(Ordering::Relaxed) - base;
