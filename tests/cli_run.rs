@@ -212,8 +212,8 @@ fn compare_runs_each_controller_and_writes_one_table() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// `fjm` alone runs the embedded default (design note §3.2 case 1, 10 s at 10 kHz) into
-/// out/planar2_tracking/ and reaches the design note's accuracy.
+/// `fjm` alone runs the embedded default (docs/math.md §5 case 1, 10 s at 10 kHz) into
+/// out/planar2_tracking/ and reaches the benchmark's target accuracy (docs/math.md §5).
 #[test]
 fn no_subcommand_runs_the_embedded_default() {
     let dir = scratch("default");
@@ -223,7 +223,7 @@ fn no_subcommand_runs_the_embedded_default() {
     assert_eq!(s["status"], "ok");
     assert_eq!(s["metrics"]["samples"], 100_001);
     let rms = s["metrics"]["link_error"]["rms_after_transient"].as_f64().unwrap();
-    assert!(rms <= 1e-5, "link RMS over [2, 10] s = {rms:e} (design note §3.2 case 1: ≤ 1e-5)");
+    assert!(rms <= 1e-5, "link RMS over [2, 10] s = {rms:e} (docs/math.md §5 case 1: ≤ 1e-5)");
     assert!(dir.join("out/planar2_tracking/errors.png").is_file());
     std::fs::remove_dir_all(&dir).ok();
 }

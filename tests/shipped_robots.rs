@@ -81,7 +81,7 @@ fn every_shipped_robot_loads_with_its_drives_and_satisfies_the_identities() {
 #[test]
 fn rotflex_from_its_files_matches_the_papers_closed_form() {
     // Paper eq. (54) in α = q − θm coordinates, without the link-damping reaction that (52)
-    // puts on the motor (design note §4); K1, K2 from (53) and Table 1.
+    // puts on the motor (docs/math.md §4); K1, K2 from (53) and Table 1.
     let p = load("rotflex");
     let (jarm, m, h, g0) = (0.00352, 0.1, 0.15, 9.81);
     let (jeq, beq, barm, ks) = (0.0023, 0.07, 0.004, 1.2485);

@@ -88,7 +88,7 @@ pub enum Term {
     },
     /// `c · ‖x̂‖₂` with `x̂ = x − x_des` (unbounded, state dependent). With
     /// `scale_motor_by_reduction`, the motor entries of `x̂` (θm and θ̇m) are multiplied by
-    /// `r` first (design note §3.2: `‖T x̂‖`, link-side units).
+    /// `r` first (docs/math.md §5: `‖T x̂‖`, link-side units).
     ErrorNorm {
         /// Gain.
         c: f64,

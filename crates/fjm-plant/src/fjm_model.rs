@@ -308,7 +308,7 @@ impl FjmModel {
         }
     }
 
-    /// The constant matrix `A` of (7) (4n × 4n; the printed one is garbled, design note §1).
+    /// The constant matrix `A` of (7) (4n × 4n; the printed one is garbled, docs/math.md §1).
     pub fn a_matrix(&self) -> DMatrix<f64> {
         let n = self.n();
         let mut a = DMatrix::zeros(4 * n, 4 * n);

@@ -25,7 +25,7 @@
 //!
 //! `k_u = Rm⁻¹ Km` and `b_emf = Rm⁻¹ Km Kb` (times efficiencies) for voltage input, `k_u = 1`,
 //! `b_emf = 0` for torque input (`docs/drive-file.md`). The printed A is garbled; note the
-//! `r²`. Departures from the paper (design note §1): the link damping `b_l` sits in (3) only —
+//! `r²`. Departures from the paper (docs/math.md §1): the link damping `b_l` sits in (3) only —
 //! the rotary-flexible-joint example (52) also puts its reaction on the motor, we do not;
 //! the rotor inertia `J` lives in (4) only and never in `D(q)`; `|U_i| ≤ input_limit_i` is
 //! applied inside [`FjmModel::derivatives`].

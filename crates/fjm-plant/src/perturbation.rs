@@ -2,7 +2,7 @@
 //! controller keeps the nominal one.
 //!
 //! ```toml
-//! [perturbation]          # design note §3.2 case (3), Table 2 of the paper
+//! [perturbation]          # docs/math.md §5 case (3), Table 2 of the paper
 //! stiffness_scale = 1.2
 //! link_mass_scale = 0.8   # or one factor per joint: [0.8, 0.9]
 //! damping_scale = 1.15
@@ -108,7 +108,7 @@ impl Perturbation {
         Self::default()
     }
 
-    /// The design note's case (3) and the paper's Table 2: `Ks +20 %`, link masses `−20 %`,
+    /// The 2-link benchmark's case (3) (docs/math.md §5) and the paper's Table 2: `Ks +20 %`, link masses `−20 %`,
     /// dampings `+15 %`.
     pub fn table2() -> Self {
         Self { link_mass_scale: 0.8.into(), stiffness_scale: 1.2.into(), damping_scale: 1.15.into(), rotor_inertia_scale: Scale::default() }

@@ -1,4 +1,4 @@
-//! The paper's single rotary flexible joint (eqs. 52–54, design note §4) against our general
+//! The paper's single rotary flexible joint (eqs. 52–54, docs/math.md §4) against our general
 //! plant (3)–(4).
 
 mod common;
@@ -86,7 +86,7 @@ fn matches_paper_eq_54_without_link_damping_reaction() {
         // (52), first line minus second line:
         //   Jeq θ̈m + Beq θ̇m − Barm q̇ = τm + Ks α,  τm = K1 U − K2 θ̇m      (53)
         // The "− Barm q̇" (reaction of the link damping on the motor) is not in (3)–(4):
-        // design note §4 drops it, so
+        // docs/math.md §4 drops it, so
         //   θ̈m = (−K2 − Beq)/Jeq θ̇m + Ks/Jeq α + K1/Jeq U
         // and with q̈ = (m g h sin q − Barm (θ̇m + α̇) − Ks α)/Jarm, α̈ = q̈ − θ̈m:
         //   α̈ = m g h sin(θm + α)/Jarm + ((K2 + Beq)/Jeq − Barm/Jarm) θ̇m − Barm/Jarm α̇

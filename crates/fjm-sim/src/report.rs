@@ -54,7 +54,7 @@ pub struct RobotInfo {
     pub input_units: Vec<String>,
 }
 
-/// The RAFSMC's predicted times next to the observed ones (design note §3.2).
+/// The RAFSMC's predicted times next to the observed ones (docs/math.md §5).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Predictions {
     /// Bound (49) on the reaching time, `μ⁻¹ ln(1 + μ‖s(0)‖/ρ)` \[s\].

@@ -3,7 +3,7 @@
 //! URDF loader for fjm: [urdf-rs](https://crates.io/crates/urdf-rs) to a validated
 //! [`fjm_dynamics::Model`], with strict, typed errors ([`UrdfError`]).
 //!
-//! Conventions (design note §0):
+//! Conventions (docs/math.md §0):
 //! - the root link is the fixed base at the world origin; gravity (0, 0, −9.81) in its frame;
 //! - `revolute` and `continuous` joints are one angle each (continuous = revolute without
 //!   limits), `prismatic` one displacement, `fixed` joints are merged into the parent body

@@ -102,7 +102,7 @@ pub struct PlantSection {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ReferenceSpec {
-    /// A link trajectory with the dynamically consistent motor reference (design note §2),
+    /// A link trajectory with the dynamically consistent motor reference (docs/math.md §2),
     /// computed on the nominal model.
     Consistent {
         /// The link trajectory `q_d(t)`.
