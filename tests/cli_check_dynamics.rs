@@ -63,7 +63,7 @@ fn check_summary_shows_types_merged_mass_hints_and_warnings() {
         // `fb` mimics `fa` and follows it (the loader's default): two degrees of freedom.
         "nv = 2",
         "continuous",
-        "prismatic (mimics fa)",
+        "prismatic (follows fa: × 1 + 0)",
         "0 -1 0",
         "arm -> finger_b",
         "1.750 (incl. camera)",

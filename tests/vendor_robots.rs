@@ -88,7 +88,7 @@ fn precheck_refuses_a_design_that_diverges_and_force_shows_it() {
     std::fs::create_dir_all(&dir).unwrap();
     let sc = scenario_with_controller(
         "scenarios/vendor/ur10_sine_nominal.toml",
-        "kind = \"rafsmc\"\nsurface = { kind = \"scaled\", kappa = 2.5, pole_limit = inf }",
+        "kind = \"rafsmc\"\nsurface = { kind = \"scaled\", kappa = 2.5, pole_limit = 1e6 }",
         &dir,
     );
     let out_dir = dir.join("out");

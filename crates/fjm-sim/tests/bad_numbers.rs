@@ -44,7 +44,10 @@ fn absurd_rates_and_steps_are_refused_before_work() {
     refused("control_rate = 10000.0", "control_rate = 1e-300", "timing.control_rate", "longer than the run");
     refused("plant_step = 1e-4", "plant_step = 1e-15", "timing.plant_step", "RK4 steps");
     // The surface factor has a range (1e300 used to reach a NaN in the eigen solver).
-    refused("kind = \"rafsmc\"", "kind = \"rafsmc\"\nsurface = { kind = \"scaled\", kappa = 1e300 }", "surface.kappa", "(0, 1e6]");
+    // Refused by the scenario-wide magnitude rule (≤ 1e12) before the controller's own range.
+    refused("kind = \"rafsmc\"", "kind = \"rafsmc\"\nsurface = { kind = \"scaled\", kappa = 1e300 }", "surface.kappa", "out of range");
+    // Within the magnitude rule, the controller's range (0, 1e6] names the key.
+    refused("kind = \"rafsmc\"", "kind = \"rafsmc\"\nsurface = { kind = \"scaled\", kappa = 1e9 }", "surface.kappa", "(0, 1e6]");
     // A sane variant still builds.
     assert!(planar2_with("plant_step = 1e-4", "plant_step = 5e-5").is_ok());
 }

@@ -137,7 +137,8 @@ mod tests {
         assert_eq!(idx.location_of("timing.plant_step").unwrap().line, 2);
         assert_eq!(idx.location_of("d.l[0].terms[0].value").unwrap().line, 5);
         assert!(idx.location_of("nothing").is_none());
-        let n: Vec<_> = idx.numbers().map(|(p, x, l)| (p.to_string(), x, l.line)).collect();
-        assert_eq!(n, vec![("timing.duration".to_string(), 1.0, 3), ("d.l[0].terms[0].value".to_string(), 1.0, 5)]);
+        let mut n: Vec<_> = idx.numbers().map(|(p, x, l)| (p.to_string(), x, l.line)).collect();
+        n.sort_by(|a, b| a.0.cmp(&b.0));
+        assert_eq!(n, vec![("d.l[0].terms[0].value".to_string(), 1.0, 5), ("timing.duration".to_string(), 1.0, 3)]);
     }
 }
