@@ -41,7 +41,11 @@ def test_every_function_matches_pinocchio_on_the_shipped_robots(fixture):
     for st in fx["states"]:
         q, v, a, tau = (ours(st[k]) for k in ("q", "v", "a", "tau"))
         close(pin_mat(robot.mass_matrix(q)), st["mass_matrix"])
-        close(pin_mat(robot.coriolis_matrix(q, v)), st["coriolis_matrix"])
+        if "coriolis_matrix" in st:
+            close(pin_mat(robot.coriolis_matrix(q, v)), st["coriolis_matrix"])
+        else:
+            # Mimic fixtures store only C v (Pinocchio's C with mimic joints is not the projected one).
+            close(pin(robot.coriolis_matrix(q, v) @ v), st["coriolis_times_v"])
         close(pin(robot.gravity(q)), st["gravity"])
         close(pin(robot.bias(q, v)), st["nonlinear_effects"])
         close(pin(robot.rnea(q, v, a)), st["rnea"])
