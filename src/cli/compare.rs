@@ -29,6 +29,7 @@ use fjm_sim::{execute, ControllerTables, ExecuteOptions, RunReport, Scenario, St
 
 use super::run::{load, sim_error, stop_flag, INTERRUPTED};
 use super::CliError;
+use fjm_sim::metrics::format_optional_metric as num;
 
 /// Arguments of `fjm compare`.
 #[derive(Args, Debug, Clone)]
@@ -55,15 +56,6 @@ pub struct CompareArgs {
     /// Run even when the pre-run sampled-data check refuses a controller design.
     #[arg(long)]
     pub force: bool,
-}
-
-fn num(v: Option<f64>) -> String {
-    match v {
-        None => "–".into(),
-        Some(v) if !v.is_finite() => format!("{v}"),
-        Some(v) if v != 0.0 && !(1e-2..1e4).contains(&v.abs()) => format!("{v:.3e}"),
-        Some(v) => format!("{v:.4}"),
-    }
 }
 
 /// The metric columns of the table, `compare.csv` and `compare.json` (names of

@@ -19,6 +19,7 @@ use clap::Args;
 use fjm_sim::{execute, ExecuteOptions, LoadedScenario, SimError, Status, Summary};
 
 use super::CliError;
+use fjm_sim::metrics::{format_metric as num, format_optional_metric as opt};
 
 /// The default scenario, embedded.
 pub const DEFAULT_SCENARIO: &str = include_str!("../../scenarios/planar2_tracking.toml");
@@ -88,22 +89,6 @@ pub fn stop_flag() -> Option<Arc<AtomicBool>> {
         signal_hook::flag::register(sig, Arc::clone(&flag)).ok()?;
     }
     Some(flag)
-}
-
-fn num(v: f64) -> String {
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    let a = v.abs();
-    if a != 0.0 && !(1e-2..1e4).contains(&a) {
-        format!("{v:.3e}")
-    } else {
-        format!("{v:.4}")
-    }
-}
-
-fn opt(v: Option<f64>) -> String {
-    v.map_or_else(|| "–".to_string(), num)
 }
 
 /// The short table `fjm run` prints.

@@ -23,6 +23,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{json, Value};
 
+use crate::metrics::{format_metric as num, format_optional_metric as opt};
 use crate::output::atomic_write;
 use crate::report::{RunReport, Status, Summary};
 use crate::run::Record;
@@ -393,22 +394,6 @@ fn esc(s: &str) -> String {
         }
     }
     o
-}
-
-fn num(v: f64) -> String {
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    let a = v.abs();
-    if a != 0.0 && !(1e-2..1e4).contains(&a) {
-        format!("{v:.3e}")
-    } else {
-        format!("{v:.4}")
-    }
-}
-
-fn opt(v: Option<f64>) -> String {
-    v.map_or_else(|| "–".to_string(), num)
 }
 
 fn status_text(s: &Summary) -> String {
