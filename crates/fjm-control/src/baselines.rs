@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::controller::{Controller, ReferenceSample};
 use crate::error::ControlError;
+use crate::signals::SignalLayout;
 use crate::surface::{design_surface, inertia_diagonal, SurfaceSpec};
 
 fn positive(name: &str, v: f64) -> Result<(), ControlError> {
@@ -44,6 +45,19 @@ pub struct BlSmcConfig {
     pub eta: f64,
     /// Boundary-layer width φ > 0.
     pub phi: f64,
+}
+
+impl BlSmcConfig {
+    /// Checks the gains that need no model: λ, η, φ > 0 (the surface is checked when it is
+    /// designed).
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] naming the gain.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        positive("lambda", self.lambda)?;
+        positive("eta", self.eta)?;
+        positive("phi", self.phi)
+    }
 }
 
 impl Default for BlSmcConfig {
@@ -82,9 +96,7 @@ impl BlSmc {
     }
 
     fn build(cfg: BlSmcConfig, nominal: FjmModel, q_design: &[f64], ts: Option<f64>, along: &[Vec<f64>]) -> Result<Self, ControlError> {
-        positive("lambda", cfg.lambda)?;
-        positive("eta", cfg.eta)?;
-        positive("phi", cfg.phi)?;
+        cfg.validate()?;
         let d = design_surface(&cfg.surface, &nominal, q_design, ts, along)?;
         let n = nominal.n();
         let r = nominal.reduction();
@@ -140,6 +152,9 @@ impl Controller for BlSmc {
     fn diagnostics(&self) -> &[f64] {
         self.s.as_slice()
     }
+    fn layout(&self) -> SignalLayout {
+        SignalLayout { sliding: 0..self.nominal.n(), ..SignalLayout::default() }
+    }
 }
 
 /// PD + feedforward configuration: a motor-side position loop of bandwidth
@@ -154,6 +169,17 @@ pub struct PdConfig {
     pub damping_ratio: f64,
     /// Add the model-based feedforward of the consistent reference (gravity compensation included).
     pub feedforward: bool,
+}
+
+impl PdConfig {
+    /// Checks the gains: bandwidth factor and damping ratio > 0.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] naming the gain.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        positive("bandwidth_factor", self.bandwidth_factor)?;
+        positive("damping_ratio", self.damping_ratio)
+    }
 }
 
 impl Default for PdConfig {
@@ -173,8 +199,7 @@ pub struct PdGravity {
 impl PdGravity {
     /// Builds it on the nominal model; gains from the inertia at `q_design`.
     pub fn new(cfg: PdConfig, nominal: FjmModel, q_design: &[f64]) -> Result<Self, ControlError> {
-        positive("bandwidth_factor", cfg.bandwidth_factor)?;
-        positive("damping_ratio", cfg.damping_ratio)?;
+        cfg.validate()?;
         let n = nominal.n();
         let d = inertia_diagonal(&nominal, q_design)?;
         let (mut kp, mut kd) = (vec![0.0; n], vec![0.0; n]);
@@ -229,6 +254,18 @@ pub struct CompositeConfig {
     pub fast_damping_ratio: f64,
 }
 
+impl CompositeConfig {
+    /// Checks the gains: bandwidth factor and both damping ratios > 0.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] naming the gain.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        positive("bandwidth_factor", self.bandwidth_factor)?;
+        positive("damping_ratio", self.damping_ratio)?;
+        positive("fast_damping_ratio", self.fast_damping_ratio)
+    }
+}
+
 impl Default for CompositeConfig {
     fn default() -> Self {
         Self { bandwidth_factor: 0.3, damping_ratio: 1.0, fast_damping_ratio: 1.0 }
@@ -249,9 +286,7 @@ pub struct Composite {
 impl Composite {
     /// Builds it on the nominal model; gains from the inertia at `q_design`.
     pub fn new(cfg: CompositeConfig, nominal: FjmModel, q_design: &[f64]) -> Result<Self, ControlError> {
-        positive("bandwidth_factor", cfg.bandwidth_factor)?;
-        positive("damping_ratio", cfg.damping_ratio)?;
-        positive("fast_damping_ratio", cfg.fast_damping_ratio)?;
+        cfg.validate()?;
         let n = nominal.n();
         let d = inertia_diagonal(&nominal, q_design)?;
         let (mut kp, mut kd, mut kf) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);

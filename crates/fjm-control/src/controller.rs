@@ -1,6 +1,7 @@
 //! The one controller trait every controller implements, and the reference sample it reads.
 
 use crate::sampled_check::{numerical_law, LinearLaw};
+use crate::signals::SignalLayout;
 
 /// The desired state at one instant: `x_des` and `ẋ_des` (both 4n, order `[q, θm, q̇, θ̇m]`).
 #[derive(Clone, Copy, Debug)]
@@ -44,6 +45,12 @@ pub trait Controller: Send {
     /// Diagnostics of the last `compute` call, `diagnostic_names().len()` values.
     fn diagnostics(&self) -> &[f64] {
         &[]
+    }
+    /// What the diagnostics and internal states mean (sliding variables, switching gain,
+    /// adaptive estimates), so that metrics and plots find them without reading names.
+    /// Default: nothing of the kind.
+    fn layout(&self) -> SignalLayout {
+        SignalLayout::default()
     }
     /// The linearized smooth part of the law at the hold point `x_eq` (a static equilibrium of
     /// the nominal model, `reference` holding it), for the sampled-data check

@@ -4,7 +4,8 @@
 //! the [`rafsmc`] (robust-adaptive finite-time sliding mode control, made well-posed for n
 //! joints — docs/deviations.md §3), and the [`baselines`] (boundary-layer SMC, PD + gravity
 //! compensation, composite control). The [`reference`] module makes the desired states, the
-//! [`surface`] module designs C, [`spec`] builds a controller from scenario data.
+//! [`surface`] module designs C, [`spec`] builds a controller from scenario data, [`signals`]
+//! says what a controller's diagnostics and internal states mean.
 
 #![warn(missing_docs)]
 
@@ -14,6 +15,7 @@ pub mod error;
 pub mod rafsmc;
 pub mod reference;
 pub mod sampled_check;
+pub mod signals;
 pub mod spec;
 pub mod surface;
 
@@ -23,7 +25,8 @@ pub use error::ControlError;
 pub use rafsmc::{Adaptation, BoundFunction, Rafsmc, RafsmcConfig, Switching};
 pub use reference::{ConsistentReference, ExplicitReference, LinkTrajectory, Reference, Signal, Waypoint};
 pub use sampled_check::{numerical_law, sampled_loop_check, LinearLaw, SampledLoopReport, Verdict, MARGINAL_POLE_TS};
-pub use spec::{build_controller, ControllerSpec};
+pub use signals::{EstimateKind, SignalLayout};
+pub use spec::{build_controller, preset_names, ControllerKind, ControllerSpec};
 pub use surface::{
     coupled_zero_dynamics, design_surface, link_rows, smooth_loop_report, SmoothLoopReport, SurfaceDesign, SurfaceSpec, DEFAULT_POLE_LIMIT,
 };

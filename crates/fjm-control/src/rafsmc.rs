@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 use crate::controller::{Controller, ReferenceSample};
 use crate::error::ControlError;
 use crate::sampled_check::LinearLaw;
+use crate::signals::{EstimateKind, SignalLayout};
 use crate::surface::{design_surface, is_block_diagonal, smooth_loop_report, SmoothLoopReport, SurfaceSpec};
 
 /// The function `h(x)` of the disturbance bound `‖H‖ ≤ α h(x) + β` (14).
@@ -578,5 +579,10 @@ impl Controller for Rafsmc {
 
     fn diagnostics(&self) -> &[f64] {
         &self.diag
+    }
+
+    fn layout(&self) -> SignalLayout {
+        let nx = 4 * self.n;
+        SignalLayout { sliding: 0..self.m, gain: Some(self.m), estimates: vec![(EstimateKind::Alpha, nx), (EstimateKind::Beta, nx + 1)] }
     }
 }

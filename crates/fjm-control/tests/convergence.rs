@@ -4,7 +4,7 @@
 mod common;
 
 use common::{drives, planar2, trajectory};
-use fjm_control::{ConsistentReference, Controller, Rafsmc, RafsmcConfig, Reference, ReferenceSample, Switching};
+use fjm_control::{ConsistentReference, Controller, EstimateKind, Rafsmc, RafsmcConfig, Reference, ReferenceSample, Switching};
 use fjm_plant::{DisturbanceInputs, FjmModel, PlantWorkspace, Rk4};
 
 struct Run {
@@ -32,13 +32,14 @@ fn simulate(cfg: RafsmcConfig, t_end: f64) -> (Run, Rafsmc) {
     let (mut u, mut ws, mut rk4) = (vec![0.0; n], PlantWorkspace::new(&nominal), Rk4::new(8));
     let dt = 1e-4;
     let mut run = Run { s_norm: Vec::new(), alpha: Vec::new(), dt };
-    let m = ctrl.diagnostic_names().len() - 2;
+    let layout = ctrl.layout();
+    let alpha = layout.estimate(EstimateKind::Alpha).expect("RAFSMC carries α̂");
     for k in 0..(t_end / dt).round() as usize {
         let t = k as f64 * dt;
         reference.sample(t, &mut xd, &mut xdd);
         ctrl.compute(t, &x, &ReferenceSample { x_des: &xd, xdot_des: &xdd }, &z, &mut u, &mut zdot);
-        run.s_norm.push(ctrl.diagnostics()[..m].iter().map(|s| s * s).sum::<f64>().sqrt());
-        run.alpha.push(z[4 * n]);
+        run.s_norm.push(ctrl.diagnostics()[layout.sliding.clone()].iter().map(|s| s * s).sum::<f64>().sqrt());
+        run.alpha.push(z[alpha]);
         for (zi, dz) in z.iter_mut().zip(&zdot) {
             *zi += dt * dz;
         }

@@ -28,8 +28,8 @@ use serde::{Deserialize, Deserializer, Serialize};
 use crate::scenario::ScenarioError;
 
 /// The controller names `fjm compare` knows, each a preset of one kind
-/// (`ControllerSpec::default_for`).
-pub const CONTROLLER_NAMES: &[&str] = &["rafsmc", "rafsmc_paper", "bl_smc", "pd", "composite"];
+/// ([`fjm_control::preset_names`], made from `ControllerKind::ALL`).
+pub static CONTROLLER_NAMES: std::sync::LazyLock<Vec<&'static str>> = std::sync::LazyLock::new(fjm_control::preset_names);
 
 /// `[controllers.<name>]`: gains by controller name, each a complete [`ControllerSpec`] (the
 /// preset of that name with the table's keys applied).
@@ -133,7 +133,7 @@ impl<'de> Visitor<'de> for TablesVisitor {
         let mut out = BTreeMap::new();
         while let Some(name) = map.next_key::<String>()? {
             let Some(preset) = ControllerSpec::default_for(&name) else {
-                return Err(de::Error::unknown_field(&name, CONTROLLER_NAMES));
+                return Err(de::Error::unknown_field(&name, &CONTROLLER_NAMES));
             };
             let spec = map.next_value_seed(Entry { name: &name, preset })?;
             out.insert(name, spec);

@@ -20,7 +20,8 @@
 //! - reaching time of s (diagnostics `s_0 …`): the first sample time after which
 //!   `‖s‖₂ ≤ tol` holds to the end, `tol` absolute or relative to `max ‖s‖₂`;
 //! - settling time: the first sample time after which `‖e_q‖₂ ≤ band` holds to the end;
-//! - adaptive estimates (internal states `alpha_hat`, `beta_hat`, …): final and peak values.
+//! - adaptive estimates (the internal states the controller's `SignalLayout` marks as α̂, β̂):
+//!   final and peak values.
 //!
 //! A time that is never reached is `None` (`null` in JSON).
 
@@ -513,13 +514,7 @@ impl MetricsAccumulator {
         let error_scale = error_scale.unwrap_or_else(|| vec![1.0; 4 * n]);
         assert_eq!(error_scale.len(), 4 * n, "error_scale: expected 4n = {}", 4 * n);
         let sliding = layout.sliding_indices();
-        let estimates: Vec<(usize, String)> = layout
-            .internal_names
-            .iter()
-            .enumerate()
-            .filter(|(_, name)| name.starts_with("alpha_hat") || name.starts_with("beta_hat"))
-            .map(|(j, name)| (j, name.clone()))
-            .collect();
+        let estimates: Vec<(usize, String)> = layout.estimate_indices().into_iter().map(|(j, name)| (j, name.to_string())).collect();
         Self {
             opts: *opts,
             n,
@@ -755,6 +750,7 @@ mod tests {
             joint_names: vec!["j".into()],
             diagnostic_names: vec!["s_0".into(), "K".into()],
             internal_names: vec!["alpha_hat".into()],
+            signals: fjm_control::SignalLayout { sliding: 0..1, gain: Some(1), estimates: vec![(fjm_control::EstimateKind::Alpha, 0)] },
             reduction: vec![r],
             input_limits: vec![1.0],
             ..Default::default()

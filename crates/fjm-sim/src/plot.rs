@@ -695,13 +695,7 @@ pub fn plot_trace(dir: &Path, tr: &PlotTrace, title: &str) -> Result<Vec<PathBuf
         };
         write_figure(dir, "sliding", &format!("{title}: sliding variables"), &[panel], &mut files)?;
     }
-    let est: Vec<usize> = rec
-        .internal_names
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.starts_with("alpha_hat") || s.starts_with("beta_hat"))
-        .map(|(i, _)| i)
-        .collect();
+    let est: Vec<usize> = rec.estimate_indices().into_iter().map(|(j, _)| j).collect();
     if !est.is_empty() {
         let panel = Panel {
             title: "adaptive estimates".into(),

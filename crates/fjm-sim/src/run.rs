@@ -24,7 +24,7 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use fjm_control::{Controller, Reference, ReferenceSample};
+use fjm_control::{Controller, EstimateKind, Reference, ReferenceSample, SignalLayout};
 use fjm_plant::{DisturbanceInputs, Disturbances, FjmModel, IntegrationError, PlantWorkspace, Rk4, Term};
 use serde::Serialize;
 
@@ -112,6 +112,8 @@ pub struct Record {
     pub diagnostic_names: Vec<String>,
     /// Internal-state names (e.g. `z_0`, `alpha_hat`).
     pub internal_names: Vec<String>,
+    /// What the diagnostics and internal states mean ([`Controller::layout`]).
+    pub signals: SignalLayout,
     /// The plant's gear reductions r (n).
     pub reduction: Vec<f64>,
     /// The plant's input limits (n; +∞ without a limit).
@@ -183,14 +185,16 @@ impl Record {
         ["q", "thm", "qd", "thmd"].iter().flat_map(|p| self.joint_names.iter().map(move |j| format!("{p}_{j}"))).collect()
     }
 
-    /// Indices of the diagnostics named `s_<i>` (the sliding variables), in order.
+    /// Indices of the diagnostics that are the sliding variables, in order
+    /// ([`SignalLayout::sliding`]).
     pub fn sliding_indices(&self) -> Vec<usize> {
-        self.diagnostic_names
-            .iter()
-            .enumerate()
-            .filter(|(_, n)| n.strip_prefix("s_").is_some_and(|r| r.parse::<usize>().is_ok()))
-            .map(|(i, _)| i)
-            .collect()
+        self.signals.sliding.clone().collect()
+    }
+
+    /// The adaptive estimates among the internal states: (index into z, name), in
+    /// [`EstimateKind::ALL`] order ([`SignalLayout::estimates`]).
+    pub fn estimate_indices(&self) -> Vec<(usize, &'static str)> {
+        EstimateKind::ALL.iter().filter_map(|k| self.signals.estimate(*k).map(|j| (j, k.name()))).collect()
     }
 
     /// A record without samples: the names and plant constants of a run of `controller` on
@@ -203,7 +207,12 @@ impl Record {
         let n = plant.n();
         let diagnostic_names = controller.diagnostic_names();
         let internal_names = controller.internal_names();
+        let signals = controller.layout();
+        if let Err(e) = signals.check(diagnostic_names.len(), internal_names.len()) {
+            panic!("controller `{}`: its signal layout does not fit its names: {e}", controller.name());
+        }
         Self {
+            signals,
             controller: controller.name().to_string(),
             joint_names: plant.joint_names().to_vec(),
             reduction: plant.reduction().to_vec(),
@@ -337,7 +346,7 @@ pub struct Outcome {
     pub interrupted: bool,
 }
 
-/// A finished run: the record and, if it stopped early, why./// A finished run: the record and, if it stopped early, why.
+/// A finished run: the record and, if it stopped early, why.
 #[derive(Clone, Debug)]
 pub struct RunResult {
     /// Every sample computed.
@@ -384,7 +393,8 @@ impl Simulation {
     ///
     /// # Panics
     /// If the pieces disagree on the number of joints (`x0` not 4n, a controller or
-    /// reference for another n).
+    /// reference for another n), or a controller's [`Controller::layout`] points outside its
+    /// own signals.
     pub fn run(&mut self) -> RunResult {
         self.run_with_collision(None)
     }

@@ -321,13 +321,11 @@ fn run_plots(rec: &Record) -> Vec<Value> {
         plots.push(plot_json("sliding variables s", "rad/s", false, &rec.t, &s));
     }
     let est: Vec<SeriesSpec<'_>> = rec
-        .internal_names
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.starts_with("alpha_hat") || s.starts_with("beta_hat"))
+        .estimate_indices()
+        .into_iter()
         .enumerate()
         .map(|(c, (z, name))| SeriesSpec {
-            label: name.clone(),
+            label: name.to_string(),
             run: 0,
             color: c + 2,
             dash: false,
