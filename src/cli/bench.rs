@@ -159,6 +159,11 @@ impl States {
     pub fn len(&self) -> usize {
         self.q.len()
     }
+
+    /// True without states.
+    pub fn is_empty(&self) -> bool {
+        self.q.is_empty()
+    }
 }
 
 /// Median ns per call of `call(k)` over `batches` passes of `k = 0..count`.

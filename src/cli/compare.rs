@@ -19,13 +19,14 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use clap::Args;
 use fjm_control::ControllerSpec;
 use fjm_sim::html_report::{write_compare, ReportRun};
 use fjm_sim::output::{atomic_write, csv_field, fmt_f64, write_json};
 use fjm_sim::plot::{plot_compare, CompareRun};
-use fjm_sim::{execute, ControllerTables, ExecuteOptions, RunReport, Scenario, Status, CONTROLLER_NAMES};
+use fjm_sim::{execute, ControllerTables, ExecuteOptions, Registry, RunReport, Scenario, Status};
 
 use super::run::{load, sim_error, stop_flag, INTERRUPTED};
 use super::CliError;
@@ -76,9 +77,10 @@ fn row(r: &RunReport) -> Vec<Option<f64>> {
 }
 
 /// The gains of controller `name` for scenario `sc` and where they come from (`scenario`,
-/// `[controllers.<name>]`, `defaults`); `None` for an unknown name.
-pub fn gains_for(sc: &Scenario, name: &str) -> Option<(ControllerSpec, String)> {
-    let preset = ControllerSpec::default_for(name)?;
+/// `[controllers.<name>]`, `defaults`); `None` for a name that is neither a preset nor a
+/// kind of `registry`.
+pub fn gains_for(sc: &Scenario, name: &str, registry: &Registry) -> Option<(ControllerSpec, String)> {
+    let preset = registry.default_controller(name)?;
     Some(if name == sc.controller.name() {
         (sc.controller.clone(), "scenario".to_string())
     } else if let Some(spec) = sc.controllers.get(name) {
@@ -88,9 +90,10 @@ pub fn gains_for(sc: &Scenario, name: &str) -> Option<(ControllerSpec, String)> 
     })
 }
 
-/// Runs `fjm compare`.
-pub fn run(args: &CompareArgs) -> Result<(), CliError> {
-    let base = load(Some(&args.scenario))?;
+/// Runs `fjm compare` with the kinds of `registry` (its controller kinds are names of
+/// `--controllers`).
+pub fn run(args: &CompareArgs, registry: &Arc<Registry>) -> Result<(), CliError> {
+    let base = load(Some(&args.scenario), registry)?;
     let names: Vec<&str> = args.controllers.split(',').map(str::trim).filter(|s| !s.is_empty()).collect();
     if names.is_empty() {
         return Err(CliError::input("--controllers: no controller named"));
@@ -100,8 +103,9 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         if names[..i].contains(n) {
             return Err(CliError::input(format!("--controllers: `{n}` is named twice (each controller runs once)")));
         }
-        let (spec, gains) = gains_for(&base.scenario, n)
-            .ok_or_else(|| CliError::input(format!("--controllers: unknown controller `{n}` (known: {})", CONTROLLER_NAMES.join(", "))))?;
+        let (spec, gains) = gains_for(&base.scenario, n, registry).ok_or_else(|| {
+            CliError::input(format!("--controllers: unknown controller `{n}` (known: {})", registry.controller_names().join(", ")))
+        })?;
         specs.push((n.to_string(), spec, gains));
     }
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-compare", base.scenario.name)));

@@ -16,7 +16,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use clap::Args;
-use fjm_sim::{execute, ExecuteOptions, LoadedScenario, SimError, Status, Summary};
+use fjm_sim::{execute, ExecuteOptions, LoadedScenario, Registry, SimError, Status, Summary};
 
 use super::CliError;
 use fjm_sim::metrics::{format_metric as num, format_optional_metric as opt};
@@ -50,13 +50,15 @@ pub struct RunArgs {
 /// Loads a scenario file, or the embedded default; errors are bad input (exit 2). What the
 /// robot and drive files have to say (repaired inertias, a placeholder gear ratio) is printed
 /// on stderr as `warning: …` (a robot that does not load is reported when the run builds).
-pub fn load(path: Option<&Path>) -> Result<LoadedScenario, CliError> {
+/// The kinds of `registry` (a program's own controllers and references) are known.
+pub fn load(path: Option<&Path>, registry: &Arc<Registry>) -> Result<LoadedScenario, CliError> {
     let loaded = match path {
-        Some(p) => LoadedScenario::from_path(p),
-        None => LoadedScenario::from_str(
+        Some(p) => LoadedScenario::from_path_in(p, Arc::clone(registry)),
+        None => LoadedScenario::from_str_in(
             DEFAULT_SCENARIO,
             "<embedded scenarios/planar2_tracking.toml>",
             Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"),
+            Arc::clone(registry),
         ),
     };
     let loaded = loaded.map_err(|e| CliError::input(e.to_string()))?;
@@ -184,9 +186,9 @@ pub fn default_out(name: &str) -> PathBuf {
     Path::new("out").join(name)
 }
 
-/// Runs `fjm run`.
-pub fn run(args: &RunArgs) -> Result<(), CliError> {
-    let loaded = load(args.scenario.as_deref())?;
+/// Runs `fjm run` with the kinds of `registry`.
+pub fn run(args: &RunArgs, registry: &Arc<Registry>) -> Result<(), CliError> {
+    let loaded = load(args.scenario.as_deref(), registry)?;
     let dir = args.out.clone().unwrap_or_else(|| default_out(&loaded.scenario.name));
     let opts = ExecuteOptions {
         out_dir: dir.clone(),

@@ -64,10 +64,10 @@ pub fn sweep_error(e: SweepError) -> CliError {
     })
 }
 
-/// Runs `fjm sweep`.
+/// Runs `fjm sweep` with the kinds of `registry`.
 #[allow(clippy::result_large_err)] // SweepError once per invocation
-pub fn run(args: &SweepArgs) -> Result<(), CliError> {
-    let base = load(Some(&args.scenario))?;
+pub fn run(args: &SweepArgs, registry: &std::sync::Arc<fjm_sim::Registry>) -> Result<(), CliError> {
+    let base = load(Some(&args.scenario), registry)?;
     let params: Vec<SweepParam> = args.params.iter().map(|p| SweepParam::parse(p)).collect::<Result<_, _>>().map_err(sweep_error)?;
     let mode = match args.samples {
         Some(samples) => SweepMode::MonteCarlo { samples, seed: args.seed },

@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod baselines;
+pub mod config;
 pub mod controller;
 pub mod error;
 pub mod rafsmc;
@@ -20,6 +21,7 @@ pub mod spec;
 pub mod surface;
 
 pub use baselines::{BlSmc, BlSmcConfig, Composite, CompositeConfig, PdConfig, PdGravity};
+pub use config::{ControllerConfig, CustomSpec, DesignContext};
 pub use controller::{Controller, ReferenceSample};
 pub use error::ControlError;
 pub use rafsmc::{Adaptation, BoundFunction, Rafsmc, RafsmcConfig, Switching};

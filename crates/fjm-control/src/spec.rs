@@ -1,17 +1,23 @@
 //! Controllers described as data (scenario files) and built by name.
 
 use fjm_plant::FjmModel;
-use serde::{Deserialize, Serialize};
+use serde::de::{self, Unexpected};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::baselines::{BlSmc, BlSmcConfig, Composite, CompositeConfig, PdConfig, PdGravity};
+use crate::baselines::{BlSmcConfig, CompositeConfig, PdConfig};
+use crate::config::{ControllerConfig, CustomSpec, DesignContext};
 use crate::controller::Controller;
 use crate::error::ControlError;
-use crate::rafsmc::{Rafsmc, RafsmcConfig};
+use crate::rafsmc::RafsmcConfig;
 
 /// A controller and its gains, as a scenario's `[controller]` table
-/// (`kind = "rafsmc" | "bl_smc" | "pd" | "composite"`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+/// (`kind = "rafsmc" | "bl_smc" | "pd" | "composite"`, or a kind a registry adds).
+///
+/// Reading is strict for the built-in kinds; any other kind is kept as its table
+/// ([`ControllerSpec::Custom`]) for the registry that knows it to check and build
+/// (`fjm_sim::Registry`; without one, an unknown kind is refused when the scenario is
+/// validated).
+#[derive(Clone, Debug, PartialEq)]
 pub enum ControllerSpec {
     /// The RAFSMC.
     Rafsmc(RafsmcConfig),
@@ -21,6 +27,61 @@ pub enum ControllerSpec {
     Pd(PdConfig),
     /// Singular-perturbation composite control.
     Composite(CompositeConfig),
+    /// A kind that is not built in, with its table as written.
+    Custom(CustomSpec),
+}
+
+/// The serde form of the built-in kinds (internally tagged by `kind`).
+#[derive(Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+enum Builtin {
+    Rafsmc(RafsmcConfig),
+    BlSmc(BlSmcConfig),
+    Pd(PdConfig),
+    Composite(CompositeConfig),
+}
+
+#[derive(Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+enum BuiltinRef<'a> {
+    Rafsmc(&'a RafsmcConfig),
+    BlSmc(&'a BlSmcConfig),
+    Pd(&'a PdConfig),
+    Composite(&'a CompositeConfig),
+}
+
+impl Serialize for ControllerSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            ControllerSpec::Rafsmc(c) => BuiltinRef::Rafsmc(c).serialize(s),
+            ControllerSpec::BlSmc(c) => BuiltinRef::BlSmc(c).serialize(s),
+            ControllerSpec::Pd(c) => BuiltinRef::Pd(c).serialize(s),
+            ControllerSpec::Composite(c) => BuiltinRef::Composite(c).serialize(s),
+            ControllerSpec::Custom(c) => c.to_table().serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for ControllerSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let mut table = toml::Table::deserialize(d)?;
+        let kind = match table.get("kind") {
+            None => return Err(de::Error::missing_field("kind")),
+            Some(toml::Value::String(k)) => k.clone(),
+            Some(other) => return Err(de::Error::invalid_type(Unexpected::Other(other.type_str()), &"a controller kind name")),
+        };
+        if ControllerKind::from_name(&kind).is_none() {
+            table.remove("kind");
+            return Ok(ControllerSpec::Custom(CustomSpec { kind, table }));
+        }
+        let b = Builtin::deserialize(fjm_toml::ValueDeserializer::<D::Error>::new(&toml::Value::Table(table)))?;
+        Ok(match b {
+            Builtin::Rafsmc(c) => ControllerSpec::Rafsmc(c),
+            Builtin::BlSmc(c) => ControllerSpec::BlSmc(c),
+            Builtin::Pd(c) => ControllerSpec::Pd(c),
+            Builtin::Composite(c) => ControllerSpec::Composite(c),
+        })
+    }
 }
 
 /// The built-in controller kinds: the one list that scenario files, presets, error messages
@@ -100,22 +161,27 @@ impl ControllerSpec {
         Self::default_for(name).ok_or_else(|| ControlError::UnknownController { name: name.to_string() })
     }
 
-    /// Its kind.
-    pub fn kind(&self) -> ControllerKind {
-        match self {
+    /// Its built-in kind (`None` for [`ControllerSpec::Custom`]).
+    pub fn kind(&self) -> Option<ControllerKind> {
+        Some(match self {
             ControllerSpec::Rafsmc(_) => ControllerKind::Rafsmc,
             ControllerSpec::BlSmc(_) => ControllerKind::BlSmc,
             ControllerSpec::Pd(_) => ControllerKind::Pd,
             ControllerSpec::Composite(_) => ControllerKind::Composite,
+            ControllerSpec::Custom(_) => return None,
+        })
+    }
+
+    /// The controller's kind name (`rafsmc`, …, or the custom kind's).
+    pub fn name(&self) -> &str {
+        match self {
+            ControllerSpec::Custom(c) => &c.kind,
+            builtin => builtin.kind().map_or("", ControllerKind::name),
         }
     }
 
-    /// The controller's short name (its kind's).
-    pub fn name(&self) -> &'static str {
-        self.kind().name()
-    }
-
-    /// Validates the gains that do not need a model (each config's `validate`).
+    /// Validates the gains that do not need a model (each config's `validate`); a custom
+    /// kind is the registry's to check (`Ok` here).
     ///
     /// # Errors
     /// [`ControlError::InvalidParameter`] naming the gain.
@@ -125,13 +191,18 @@ impl ControllerSpec {
             ControllerSpec::BlSmc(c) => c.validate(),
             ControllerSpec::Pd(c) => c.validate(),
             ControllerSpec::Composite(c) => c.validate(),
+            ControllerSpec::Custom(_) => Ok(()),
         }
     }
 }
 
-/// Builds a controller on the nominal model, designing model-based gains at `q_design` for a
+/// Builds a built-in controller on the nominal model, designing model-based gains at `q_design` for a
 /// digital loop of period `ts` (`None`: a design that ignores the sampling, e.g. for analysis),
 /// with `along` further configurations the design must also suit (samples of the reference).
+///
+/// # Errors
+/// The design's; [`ControlError::UnknownController`] for a [`ControllerSpec::Custom`] (a
+/// registry builds those).
 pub fn build_controller(
     spec: &ControllerSpec,
     nominal: &FjmModel,
@@ -139,15 +210,14 @@ pub fn build_controller(
     ts: Option<f64>,
     along: &[Vec<f64>],
 ) -> Result<Box<dyn Controller>, ControlError> {
-    let nominal = nominal.clone();
-    Ok(match (spec, ts) {
-        (ControllerSpec::Rafsmc(c), Some(ts)) => Box::new(Rafsmc::for_period(c.clone(), nominal, q_design, ts, along)?),
-        (ControllerSpec::Rafsmc(c), None) => Box::new(Rafsmc::new(c.clone(), nominal, q_design)?),
-        (ControllerSpec::BlSmc(c), Some(ts)) => Box::new(BlSmc::for_period(c.clone(), nominal, q_design, ts, along)?),
-        (ControllerSpec::BlSmc(c), None) => Box::new(BlSmc::new(c.clone(), nominal, q_design)?),
-        (ControllerSpec::Pd(c), _) => Box::new(PdGravity::new(c.clone(), nominal, q_design)?),
-        (ControllerSpec::Composite(c), _) => Box::new(Composite::new(c.clone(), nominal, q_design)?),
-    })
+    let ctx = DesignContext { nominal, q_design, ts, along };
+    match spec {
+        ControllerSpec::Rafsmc(c) => c.build(&ctx),
+        ControllerSpec::BlSmc(c) => c.build(&ctx),
+        ControllerSpec::Pd(c) => c.build(&ctx),
+        ControllerSpec::Composite(c) => c.build(&ctx),
+        ControllerSpec::Custom(c) => Err(ControlError::UnknownController { name: c.kind.clone() }),
+    }
 }
 
 #[cfg(test)]
@@ -164,7 +234,7 @@ mod tests {
             spec.validate().unwrap();
         }
         for k in ControllerKind::ALL {
-            assert_eq!(ControllerSpec::default_for(k.name()).unwrap().kind(), k);
+            assert_eq!(ControllerSpec::default_for(k.name()).unwrap().kind(), Some(k));
         }
         let e = ControllerSpec::preset("lqr").unwrap_err().to_string();
         assert!(e.contains("lqr") && e.contains("rafsmc_paper, bl_smc, pd, composite"), "{e}");
@@ -180,5 +250,32 @@ mod tests {
         for (spec, key) in bad.iter().zip(["phi", "damping_ratio", "fast_damping_ratio"]) {
             assert!(matches!(spec.validate(), Err(ControlError::InvalidParameter { ref name, .. }) if name == key), "{spec:?}");
         }
+    }
+}
+
+#[cfg(test)]
+mod serde_tests {
+    use super::*;
+
+    #[test]
+    fn built_in_kinds_read_strictly_and_other_kinds_keep_their_table() {
+        let spec: ControllerSpec = fjm_toml::from_str("kind = \"pd\"\nbandwidth_factor = 0.3\n").unwrap();
+        assert_eq!(spec, ControllerSpec::Pd(PdConfig { bandwidth_factor: 0.3, ..Default::default() }));
+        #[derive(Deserialize, Debug)]
+        #[allow(dead_code)]
+        struct Doc {
+            controller: ControllerSpec,
+        }
+        let e = fjm_toml::from_str::<Doc>("[controller]\nkind = \"pd\"\nbandwidth_factr = 0.3\n").unwrap_err();
+        assert_eq!((e.path.as_str(), e.location.map(|l| l.line)), ("controller.bandwidth_factr", Some(3)), "{e}");
+        let spec: ControllerSpec = fjm_toml::from_str("kind = \"my_smc\"\nmy_gain = 2.0\n").unwrap();
+        let ControllerSpec::Custom(c) = &spec else { panic!("{spec:?}") };
+        assert_eq!((c.kind.as_str(), c.table["my_gain"].as_float()), ("my_smc", Some(2.0)));
+        assert_eq!(spec.name(), "my_smc");
+        // Round trip through a table (sweeps, summary.json).
+        let t = toml::Table::try_from(&spec).unwrap();
+        assert_eq!(t["kind"].as_str(), Some("my_smc"));
+        assert_eq!(t.try_into::<ControllerSpec>().unwrap(), spec);
+        assert!(fjm_toml::from_str::<ControllerSpec>("bandwidth_factor = 0.3\n").unwrap_err().to_string().contains("kind"));
     }
 }

@@ -11,8 +11,9 @@
 //! adaptation = { k1 = 0.5 }
 //! ```
 //!
-//! A table is named by a controller name of `fjm compare` ([`CONTROLLER_NAMES`]); its keys
-//! are those of `[controller]` for that name's kind, checked as strictly. `kind` is implied
+//! A table is named by a controller name of `fjm compare` ([`CONTROLLER_NAMES`], or a kind
+//! of the scenario's [`Registry`]); its keys are those of `[controller]` for that name's
+//! kind, checked as strictly (a registered kind's when the scenario is validated). `kind` is implied
 //! by the name (`rafsmc_paper` is of kind `rafsmc`) and may only be given equal to it. The
 //! keys given replace those of the name's preset (`ControllerSpec::default_for`, so
 //! `[controllers.rafsmc_paper]` starts from the paper's choices); a sub-table is merged key
@@ -21,10 +22,11 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use fjm_control::{ControlError, ControllerSpec};
+use fjm_control::{ControllerSpec, CustomSpec};
 use serde::de::{self, DeserializeSeed, MapAccess, Unexpected, Visitor};
 use serde::{Deserialize, Deserializer, Serialize};
 
+use crate::registry::Registry;
 use crate::scenario::ScenarioError;
 
 /// The controller names `fjm compare` knows, each a preset of one kind
@@ -48,12 +50,13 @@ impl ControllerTables {
         self.0.get(name)
     }
 
-    /// Validates every table's gains ([`ControllerSpec::validate`]), and that none names the
+    /// Validates every table's gains ([`Registry::validate_controller`]: a built-in kind's
+    /// gains, a registered kind's table), that every name is known, and that none names the
     /// scenario's own controller kind `own_kind` (whose gains belong in `[controller]`).
     ///
     /// # Errors
     /// [`ScenarioError::Invalid`] naming `controllers.<name>[.<gain>]` (without file context).
-    pub fn validate(&self, own_kind: &str) -> Result<(), ScenarioError> {
+    pub fn validate(&self, own_kind: &str, registry: &Registry) -> Result<(), ScenarioError> {
         let invalid = |key: String, message: String| ScenarioError::Invalid { origin: String::new(), key, message, location: None };
         for (name, spec) in &self.0 {
             if name == own_kind {
@@ -64,10 +67,13 @@ impl ControllerTables {
                     ),
                 ));
             }
-            spec.validate().map_err(|e| match &e {
-                ControlError::InvalidParameter { name: gain, reason } => invalid(format!("controllers.{name}.{gain}"), reason.clone()),
-                other => invalid(format!("controllers.{name}"), other.to_string()),
-            })?;
+            if let ControllerSpec::Custom(c) = spec {
+                if !registry.has_controller(&c.kind) {
+                    let known = registry.controller_names().join(", ");
+                    return Err(invalid(format!("controllers.{name}"), format!("unknown controller `{name}` (known: {known})")));
+                }
+            }
+            registry.validate_controller(spec, &format!("controllers.{name}"))?;
         }
         Ok(())
     }
@@ -132,9 +138,9 @@ impl<'de> Visitor<'de> for TablesVisitor {
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<ControllerTables, A::Error> {
         let mut out = BTreeMap::new();
         while let Some(name) = map.next_key::<String>()? {
-            let Some(preset) = ControllerSpec::default_for(&name) else {
-                return Err(de::Error::unknown_field(&name, &CONTROLLER_NAMES));
-            };
+            // A name that is no preset is a registered kind's (checked when validated), with
+            // its table as written.
+            let preset = ControllerSpec::default_for(&name).unwrap_or_else(|| ControllerSpec::Custom(CustomSpec::new(name.as_str())));
             let spec = map.next_value_seed(Entry { name: &name, preset })?;
             out.insert(name, spec);
         }

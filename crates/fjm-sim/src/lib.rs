@@ -11,6 +11,7 @@
 //! | [`plot`] | PNG and SVG plots with min/max envelopes |
 //! | [`html_report`] | `report.html`: header, metrics, interactive plots and a 3-D replay in one self-contained page |
 //! | [`report`] | one scenario end to end |
+//! | [`registry`] | the controller and reference kinds a program adds (`kind = "my_smc"`), passed in as a value |
 //! | [`controllers`] | the optional `[controllers.<name>]` tables: gains of `fjm compare`'s other controllers |
 //! | [`collision`] | the optional `[collision]` section: self-collision and obstacle checks along a run |
 //! | [`sweep`] | grids and Monte Carlo over dotted scenario paths, shards and merging |
@@ -34,6 +35,7 @@ pub mod metrics;
 pub mod output;
 pub mod plot;
 pub mod precheck;
+pub mod registry;
 pub mod report;
 pub mod run;
 pub mod scenario;
@@ -42,8 +44,10 @@ pub mod sweep;
 pub use controllers::{ControllerTables, CONTROLLER_NAMES};
 pub use metrics::{compute as compute_metrics, Column, ErrorStats, Estimate, Metrics, MetricsAccumulator, MetricsOptions, Reaching};
 pub use precheck::{check_simulation, precheck, reference_configurations, Precheck};
+pub use registry::{ReferenceConfig, Registry, RegistryError};
 pub use report::{
-    evaluate, evaluate_metrics, evaluate_with_collision, execute, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary,
+    evaluate, evaluate_metrics, evaluate_with_collision, execute, execute_with, Evaluation, ExecuteOptions, RunReport, SimError, Status,
+    Summary,
 };
 pub use run::{Clock, Divergence, Outcome, Record, RunResult, Sample, SampleSink, Simulation};
 pub use scenario::{

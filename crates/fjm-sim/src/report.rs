@@ -5,6 +5,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
 
+use fjm_control::{Controller, ControllerSpec, CustomSpec, DesignContext};
 use serde::{Deserialize, Serialize};
 
 use crate::collision::CollisionSummary;
@@ -274,10 +275,36 @@ fn rel(dir: &Path, p: &Path) -> String {
 /// [`SimError::OutDir`] or [`SimError::Scenario`] before anything runs; [`SimError::Io`] or
 /// [`SimError::Plot`] if the results cannot be written (nothing is left behind then).
 pub fn execute(loaded: &LoadedScenario, opts: &ExecuteOptions) -> Result<RunReport, SimError> {
+    check_out_dir(&opts.out_dir).map_err(|e| SimError::OutDir(e.to_string()))?;
+    let sim = loaded.build()?;
+    execute_built(loaded, sim, opts)
+}
+
+/// [`execute`] with the controller made by `make` (any [`Controller`], e.g. a user's, given
+/// the design context: nominal model, reference at t = 0, control period) instead of the
+/// scenario's `[controller]`: the same files (`trajectory.csv`, `summary.json` with the
+/// metrics, plots, `report.html`). The summary's scenario echo names the controller that ran
+/// (`[controller] kind = "<its name>"`); the RAFSMC predictions are left out.
+///
+/// # Errors
+/// As [`execute`], and `make`'s error.
+pub fn execute_with(
+    loaded: &LoadedScenario,
+    make: impl FnOnce(&DesignContext<'_>) -> Result<Box<dyn Controller>, ScenarioError>,
+    opts: &ExecuteOptions,
+) -> Result<RunReport, SimError> {
+    check_out_dir(&opts.out_dir).map_err(|e| SimError::OutDir(e.to_string()))?;
+    let sim = loaded.build_with_controller(make)?;
+    let mut sc = loaded.scenario.clone();
+    sc.controller = ControllerSpec::Custom(CustomSpec::new(sim.controller.name()));
+    sc.controllers = Default::default();
+    execute_built(&loaded.with_scenario(sc), sim, opts)
+}
+
+/// Runs and writes a simulation built from `loaded` (the output directory checked).
+fn execute_built(loaded: &LoadedScenario, mut sim: Simulation, opts: &ExecuteOptions) -> Result<RunReport, SimError> {
     let sc = &loaded.scenario;
     let dir = &opts.out_dir;
-    check_out_dir(dir).map_err(|e| SimError::OutDir(e.to_string()))?;
-    let mut sim = loaded.build()?;
     let pre = precheck_built(loaded, &mut sim)?;
     if !pre.passed() && !opts.force {
         return Err(SimError::Precheck(Box::new(pre)));

@@ -2,15 +2,17 @@
 //! (plant, reference, initial state, controller) from it.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use fjm_control::{build_controller, ConsistentReference, ExplicitReference, Reference};
+use fjm_control::{ConsistentReference, Controller, DesignContext, ExplicitReference, Reference};
 use fjm_dynamics::{rnea, Workspace};
 use fjm_plant::{Channel, FjmModel, PlantError};
 
 use super::error::{invalid, ScenarioError};
-use super::validate::{control_error, len_is};
+use super::validate::len_is;
 use super::{InitialSpec, MotorStart, ReferenceSpec, Scenario};
 use crate::collision::CollisionMonitor;
+use crate::registry::Registry;
 use crate::run::Simulation;
 
 /// A scenario with where it came from: the directory its relative paths start from and the
@@ -24,6 +26,7 @@ pub struct LoadedScenario {
     /// Name used in error messages (the file path, or `<embedded>`).
     pub origin: String,
     text: Option<String>,
+    registry: Arc<Registry>,
 }
 
 impl LoadedScenario {
@@ -32,10 +35,19 @@ impl LoadedScenario {
     /// # Errors
     /// [`ScenarioError`].
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        Self::from_path_in(path, Registry::builtin())
+    }
+
+    /// [`LoadedScenario::from_path`] with the controller and reference kinds of `registry`
+    /// (kept for building, sweeps and comparisons).
+    ///
+    /// # Errors
+    /// [`ScenarioError`].
+    pub fn from_path_in(path: impl AsRef<Path>, registry: Arc<Registry>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io { path: path.to_path_buf(), message: e.to_string() })?;
         let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Self::from_str(&text, &path.display().to_string(), base_dir)
+        Self::from_str_in(&text, &path.display().to_string(), base_dir, registry)
     }
 
     /// Parses and validates scenario text whose robot paths are relative to `base_dir`.
@@ -43,14 +55,36 @@ impl LoadedScenario {
     /// # Errors
     /// [`ScenarioError`].
     pub fn from_str(text: &str, origin: &str, base_dir: impl Into<PathBuf>) -> Result<Self, ScenarioError> {
-        let scenario = Scenario::from_toml_str(text, origin)?;
-        Ok(Self { scenario, base_dir: base_dir.into(), origin: origin.to_string(), text: Some(text.to_string()) })
+        Self::from_str_in(text, origin, base_dir, Registry::builtin())
     }
 
-    /// The same files with another scenario (overrides, another controller); errors of the new
-    /// scenario have no line numbers.
+    /// [`LoadedScenario::from_str`] with the kinds of `registry`.
+    ///
+    /// # Errors
+    /// [`ScenarioError`].
+    pub fn from_str_in(text: &str, origin: &str, base_dir: impl Into<PathBuf>, registry: Arc<Registry>) -> Result<Self, ScenarioError> {
+        let scenario = Scenario::from_toml_str_in(text, origin, &registry)?;
+        Ok(Self { scenario, base_dir: base_dir.into(), origin: origin.to_string(), text: Some(text.to_string()), registry })
+    }
+
+    /// The same files (and registry) with another scenario (overrides, another controller);
+    /// errors of the new scenario have no line numbers.
     pub fn with_scenario(&self, scenario: Scenario) -> Self {
-        Self { scenario, base_dir: self.base_dir.clone(), origin: self.origin.clone(), text: None }
+        Self { scenario, base_dir: self.base_dir.clone(), origin: self.origin.clone(), text: None, registry: Arc::clone(&self.registry) }
+    }
+
+    /// The kinds this scenario was read with.
+    pub fn registry(&self) -> &Arc<Registry> {
+        &self.registry
+    }
+
+    /// A scenario from a table (after sweep overrides), read and validated with this
+    /// scenario's registry; errors name the key, without location.
+    ///
+    /// # Errors
+    /// [`ScenarioError`].
+    pub fn scenario_from_table(&self, table: toml::Table, origin: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_table_in(table, origin, &self.registry)
     }
 
     /// The URDF path, resolved.
@@ -152,10 +186,29 @@ impl LoadedScenario {
     /// [`ScenarioError`] naming the key (lengths against the number of joints, files that do
     /// not load, controller gains that cannot be built).
     pub fn build(&self) -> Result<Simulation, ScenarioError> {
-        self.build_inner().map_err(|e| self.context(e))
+        let registry = Arc::clone(&self.registry);
+        self.build_with_controller(|ctx| registry.build_controller(&self.scenario.controller, "controller", ctx))
     }
 
-    fn build_inner(&self) -> Result<Simulation, ScenarioError> {
+    /// [`LoadedScenario::build`] with the controller made by `make` instead of the
+    /// scenario's `[controller]`: it gets the design context (the nominal model, the
+    /// reference at t = 0, the control period, samples along the reference) and returns any
+    /// [`Controller`] for the robot's n joints.
+    ///
+    /// # Errors
+    /// As [`LoadedScenario::build`]; `make`'s error; [`ScenarioError::Invalid`] under
+    /// `controller` when its controller is for another number of joints.
+    pub fn build_with_controller(
+        &self,
+        make: impl FnOnce(&DesignContext<'_>) -> Result<Box<dyn Controller>, ScenarioError>,
+    ) -> Result<Simulation, ScenarioError> {
+        self.build_inner(make).map_err(|e| self.context(e))
+    }
+
+    fn build_inner(
+        &self,
+        make: impl FnOnce(&DesignContext<'_>) -> Result<Box<dyn Controller>, ScenarioError>,
+    ) -> Result<Simulation, ScenarioError> {
         let sc = &self.scenario;
         let nominal = self.nominal_model_inner()?;
         let n = nominal.n();
@@ -202,6 +255,13 @@ impl LoadedScenario {
                 }
                 Box::new(ExplicitReference::new(components.clone()).map_err(|r| invalid("reference.components", r))?)
             }
+            ReferenceSpec::Custom(c) => {
+                let r = self.registry.build_reference(c, &nominal)?;
+                if r.n() != n {
+                    return Err(invalid("reference", format!("`{}` is for {} joints, the robot has {n}", c.kind, r.n())));
+                }
+                r
+            }
         };
         let mut x_des = vec![0.0; 4 * n];
         let mut xdot_des = vec![0.0; 4 * n];
@@ -209,7 +269,10 @@ impl LoadedScenario {
         let x0 = initial_state(&sc.initial, &plant, &x_des, &xdot_des)?;
         let clock = sc.timing.clock()?;
         let along = crate::precheck::reference_configurations(reference.as_mut(), &clock, n);
-        let controller = build_controller(&sc.controller, &nominal, &x_des[..n], Some(clock.ts), &along).map_err(|e| control_error(&e))?;
+        let controller = make(&DesignContext { nominal: &nominal, q_design: &x_des[..n], ts: Some(clock.ts), along: &along })?;
+        if controller.n() != n {
+            return Err(invalid("controller", format!("`{}` is for {} joints, the robot has {n}", controller.name(), controller.n())));
+        }
         Ok(Simulation { plant, nominal, reference, controller, disturbances, x0, clock })
     }
 }

@@ -114,7 +114,23 @@ impl ScenarioError {
         }
     }
 
-    pub(super) fn without_location(mut self) -> Self {
+    /// The same error for a table read on its own that sits at `prefix` in the file: the key
+    /// becomes `prefix.<key>` and the location (of the table's own text) is dropped, to be
+    /// found again in the file.
+    pub(crate) fn under(self, prefix: &str) -> Self {
+        let mut e = self.without_location();
+        let key = match &mut e {
+            ScenarioError::UnknownKey { key, .. }
+            | ScenarioError::MissingKey { key, .. }
+            | ScenarioError::WrongType { key, .. }
+            | ScenarioError::Invalid { key, .. } => key,
+            ScenarioError::Io { .. } | ScenarioError::Syntax { .. } => return e,
+        };
+        *key = if key.is_empty() { prefix.to_string() } else { format!("{prefix}.{key}") };
+        e
+    }
+
+    pub(crate) fn without_location(mut self) -> Self {
         match &mut self {
             ScenarioError::Syntax { location, .. }
             | ScenarioError::UnknownKey { location, .. }
@@ -153,7 +169,7 @@ pub(super) fn invalid(key: impl Into<String>, message: impl Into<String>) -> Sce
 
 impl ScenarioError {
     /// The error of the strict TOML reader, in the scenario's terms.
-    pub(super) fn from_toml(e: fjm_toml::Error, origin: &str) -> ScenarioError {
+    pub(crate) fn from_toml(e: fjm_toml::Error, origin: &str) -> ScenarioError {
         let origin = origin.to_string();
         let (key, location) = (e.path.clone(), e.location);
         match e.kind {

@@ -42,6 +42,7 @@ use serde::{Deserialize, Serialize};
 
 pub use build::LoadedScenario;
 pub use error::ScenarioError;
+pub(crate) use sections::BUILTIN_REFERENCE_KINDS;
 pub use sections::{
     InitialSpec, MetricsSpec, MimicSetting, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Timing,
     MAX_PLANT_STEPS,
@@ -50,6 +51,7 @@ pub use validate::MAX_MAGNITUDE;
 
 use crate::collision::CollisionSpec;
 use crate::controllers::ControllerTables;
+use crate::registry::Registry;
 use error::invalid;
 
 /// One closed-loop run, as written in a scenario file.
@@ -101,9 +103,17 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] naming the key, with its line and column.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+        Self::from_toml_str_in(text, origin, &Registry::new())
+    }
+
+    /// [`Scenario::from_toml_str`] with the kinds of `registry` ([`Scenario::validate_in`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the key, with its line and column.
+    pub fn from_toml_str_in(text: &str, origin: &str, registry: &Registry) -> Result<Scenario, ScenarioError> {
         let sc: Scenario = fjm_toml::from_str(text).map_err(|e| ScenarioError::from_toml(e, origin))?;
         let keys = fjm_toml::KeyIndex::new(text);
-        validate::check_numbers(&keys).and_then(|()| sc.validate()).map_err(|mut e| {
+        validate::check_numbers(&keys).and_then(|()| sc.validate_in(registry)).map_err(|mut e| {
             e.set_context(origin, Some(&keys));
             e
         })?;
@@ -116,10 +126,18 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`].
     pub fn from_table(table: toml::Table, origin: &str) -> Result<Scenario, ScenarioError> {
+        Self::from_table_in(table, origin, &Registry::new())
+    }
+
+    /// [`Scenario::from_table`] with the kinds of `registry`.
+    ///
+    /// # Errors
+    /// [`ScenarioError`].
+    pub fn from_table_in(table: toml::Table, origin: &str, registry: &Registry) -> Result<Scenario, ScenarioError> {
         // Through text, so that errors find their key; the lines would be those of the
         // generated text, so they are dropped.
         let text = toml::to_string(&table).map_err(|e| invalid("", format!("cannot write the scenario as TOML: {e}")))?;
-        Scenario::from_toml_str(&text, origin).map_err(ScenarioError::without_location)
+        Scenario::from_toml_str_in(&text, origin, registry).map_err(ScenarioError::without_location)
     }
 
     /// The scenario as a TOML table (for sweeps).

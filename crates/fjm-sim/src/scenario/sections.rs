@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use fjm_control::{LinkTrajectory, Signal};
+use fjm_control::{CustomSpec, LinkTrajectory, Signal};
 use fjm_plant::Perturbation;
 use serde::{Deserialize, Serialize};
 
@@ -98,9 +98,9 @@ pub struct PlantSection {
     pub input_limit: Option<PerJoint>,
 }
 
-/// `[reference]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+/// `[reference]`: `kind = "consistent" | "explicit"`, or a kind a registry adds
+/// ([`crate::Registry::with_reference`]; kept as its table until the registry reads it).
+#[derive(Clone, Debug, PartialEq)]
 pub enum ReferenceSpec {
     /// A link trajectory with the dynamically consistent motor reference (docs/math.md §2),
     /// computed on the nominal model.
@@ -113,6 +113,49 @@ pub enum ReferenceSpec {
         /// 4n signals.
         components: Vec<Signal>,
     },
+    /// A registered kind, with its table as written.
+    Custom(CustomSpec),
+}
+
+/// The built-in reference kinds.
+pub(crate) const BUILTIN_REFERENCE_KINDS: [&str; 2] = ["consistent", "explicit"];
+
+/// The serde form of the built-in reference kinds.
+#[derive(Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+enum BuiltinReference {
+    Consistent { trajectory: LinkTrajectory },
+    Explicit { components: Vec<Signal> },
+}
+
+impl Serialize for ReferenceSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            ReferenceSpec::Consistent { trajectory } => BuiltinReference::Consistent { trajectory: trajectory.clone() }.serialize(s),
+            ReferenceSpec::Explicit { components } => BuiltinReference::Explicit { components: components.clone() }.serialize(s),
+            ReferenceSpec::Custom(c) => c.to_table().serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for ReferenceSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{Error, Unexpected};
+        let mut table = toml::Table::deserialize(d)?;
+        let kind = match table.get("kind") {
+            None => return Err(D::Error::missing_field("kind")),
+            Some(toml::Value::String(k)) => k.clone(),
+            Some(other) => return Err(D::Error::invalid_type(Unexpected::Other(other.type_str()), &"a reference kind name")),
+        };
+        if !BUILTIN_REFERENCE_KINDS.contains(&kind.as_str()) {
+            table.remove("kind");
+            return Ok(ReferenceSpec::Custom(CustomSpec { kind, table }));
+        }
+        Ok(match BuiltinReference::deserialize(fjm_toml::ValueDeserializer::<D::Error>::new(&toml::Value::Table(table)))? {
+            BuiltinReference::Consistent { trajectory } => ReferenceSpec::Consistent { trajectory },
+            BuiltinReference::Explicit { components } => ReferenceSpec::Explicit { components },
+        })
+    }
 }
 
 /// How the initial motor angle is chosen when it is not given explicitly.

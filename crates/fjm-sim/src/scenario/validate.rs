@@ -1,12 +1,13 @@
 //! [`Scenario::validate`]: everything that can be checked without the robot.
 
-use fjm_control::{ControlError, ExplicitReference};
+use fjm_control::ExplicitReference;
 use fjm_plant::{Channel, PlantError};
 
 use fjm_toml::KeyIndex;
 
 use super::error::{invalid, ScenarioError};
 use super::{PerJoint, ReferenceSpec, Scenario};
+use crate::registry::Registry;
 
 pub(super) fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {
     if v.is_finite() && v > 0.0 {
@@ -62,11 +63,21 @@ pub(super) fn check_numbers(keys: &KeyIndex) -> Result<(), ScenarioError> {
 impl Scenario {
     /// Checks everything that does not need the robot: name, timing, output and metric
     /// options, disturbance terms, perturbation factors, the reference's shape, the initial
-    /// state's finiteness and the controller gains ([`ControllerSpec::validate`]).
+    /// state's finiteness and the controller gains ([`fjm_control::ControllerSpec::validate`]), with the
+    /// built-in kinds only ([`Scenario::validate_in`] for a registry's).
     ///
     /// # Errors
     /// [`ScenarioError::Invalid`] naming the key (without file context).
     pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.validate_in(&Registry::new())
+    }
+
+    /// [`Scenario::validate`] with the kinds of `registry`: a registered controller or
+    /// reference kind's table is read strictly into its type and validated.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the key (without file context).
+    pub fn validate_in(&self, registry: &Registry) -> Result<(), ScenarioError> {
         if self.name.is_empty()
             || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
             || self.name.starts_with('.')
@@ -128,6 +139,7 @@ impl Scenario {
             ReferenceSpec::Explicit { components } => {
                 ExplicitReference::new(components.clone()).map_err(|r| invalid("reference.components", r))?;
             }
+            ReferenceSpec::Custom(c) => registry.validate_reference(c)?,
         }
         let init = &self.initial;
         if init.x0.is_some() && (init.offset.is_some() || init.velocity_offset.is_some()) {
@@ -138,8 +150,8 @@ impl Scenario {
                 finite_all(key, v)?;
             }
         }
-        self.controller.validate().map_err(|e| control_error(&e))?;
-        self.controllers.validate(self.controller.name())?;
+        registry.validate_controller(&self.controller, "controller")?;
+        self.controllers.validate(self.controller.name(), registry)?;
         if let Some(c) = &self.collision {
             if c.check_every == 0 {
                 return Err(invalid("collision.check_every", "must be ≥ 1, got 0"));
@@ -153,15 +165,5 @@ fn plant_reason(e: &PlantError) -> String {
     match e {
         PlantError::Perturbation { reason, .. } | PlantError::Disturbance { reason, .. } => reason.clone(),
         other => other.to_string(),
-    }
-}
-
-pub(super) fn control_error(e: &ControlError) -> ScenarioError {
-    match e {
-        ControlError::InvalidParameter { name, reason } => invalid(format!("controller.{name}"), reason.clone()),
-        ControlError::Dimension { what, expected, got } => {
-            invalid(format!("controller.{what}"), format!("expected {expected} values, got {got}"))
-        }
-        other => invalid("controller", other.to_string()),
     }
 }

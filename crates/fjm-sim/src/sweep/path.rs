@@ -3,7 +3,7 @@
 
 use super::plan::{SweepParam, SweepPoint};
 use super::SweepError;
-use crate::scenario::{LoadedScenario, Scenario, ScenarioError};
+use crate::scenario::{LoadedScenario, ScenarioError};
 
 /// One segment of a dotted path: a key and optional array indices.
 fn segments(path: &str) -> Result<Vec<(String, Vec<usize>)>, SweepError> {
@@ -74,7 +74,7 @@ pub fn apply(base: &LoadedScenario, params: &[SweepParam], point: &SweepPoint) -
             ScenarioError::Invalid { origin: origin.clone(), key: p.path.clone(), message, location: None }
         })?;
     }
-    let sc = Scenario::from_table(table, &origin)?;
+    let sc = base.scenario_from_table(table, &origin)?;
     Ok(base.with_scenario(sc))
 }
 
