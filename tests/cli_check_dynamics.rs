@@ -185,8 +185,8 @@ fn dynamics_wrong_vector_length_exits_2() {
     assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1", "--json"]), &["--q: expected 2 values"]);
     assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,0.2", "--v", "1,2,3"]), &["--v: expected 2 values"]);
     assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,0.2", "--tau", "1"]), &["--tau: expected 2 values"]);
-    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,zero"]), &["--q: `zero` is not a number"]);
-    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,inf"]), &["--q: values must be finite"]);
+    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,zero"]), &["--q: value 2 (`zero`) is not a number"]);
+    assert_bad_input(&fjm(&["dynamics", &p, "--q", "0.1,inf"]), &["--q: value 2 (`inf`) must be a finite number"]);
 }
 
 #[test]

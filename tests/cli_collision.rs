@@ -26,10 +26,10 @@ fn check_q_reports_clearance_and_contacts_of_the_panda() {
 fn check_q_bad_inputs_exit_2() {
     for (args, needle) in [
         (vec!["--q", "0,1"], "expected 7 values"),
-        (vec!["--q", "0,0,0,0,0,0,x"], "`x` is not a number"),
+        (vec!["--q", "0,0,0,0,0,0,x"], "--q: value 7 (`x`) is not a number"),
         (vec!["--q", "0,0,0,-1,0,1,0", "--disable-pair", "panda_link1"], "LINK_A,LINK_B"),
         (vec!["--q", "0,0,0,-1,0,1,0", "--disable-pair", "panda_link1,nope"], "link `nope` does not exist"),
-        (vec!["--inertia-from-geometry", "-3"], "density must be positive"),
+        (vec!["--inertia-from-geometry", "-3"], "a density [kg/m^3] must lie in"),
     ] {
         let mut a = vec!["check".to_string(), robot("panda")];
         a.extend(args.iter().map(|s| s.to_string()));

@@ -28,15 +28,15 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub surface: bool,
     /// κ of the surface design (default 2.5, as the RAFSMC default).
-    #[arg(long, default_value_t = 2.5, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 2.5, allow_hyphen_values = true, value_parser = super::numbers::kappa)]
     pub kappa: f64,
     /// Pole limit max |λ|·Ts of the surface design (default 0.4, as the RAFSMC default;
     /// `inf` for none).
-    #[arg(long, default_value_t = fjm_control::DEFAULT_POLE_LIMIT, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = fjm_control::DEFAULT_POLE_LIMIT, allow_hyphen_values = true, value_parser = super::numbers::pole_limit)]
     pub pole_limit: f64,
     /// Control rate [Hz]: design for it and report the sampled-data check of the default
     /// RAFSMC (the verdict `fjm run` gives before a run) and the discrete-time margins.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = super::numbers::control_rate)]
     pub control_rate: Option<f64>,
     /// Print JSON.
     #[arg(long)]

@@ -37,11 +37,11 @@ pub struct BenchArgs {
     #[arg(long)]
     pub json: bool,
     /// Number of seeded random states cycled through (one batch = one pass over all).
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub states: u64,
     /// Number of timed batches; the median over them is reported (at least 31 for a
     /// meaningful figure).
-    #[arg(long, default_value_t = 51, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, default_value_t = 51, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub batches: u64,
     /// Seed of the random states.
     #[arg(long, default_value_t = 1)]

@@ -37,7 +37,7 @@ pub struct CheckArgs {
     #[arg(long = "mesh-path")]
     pub mesh_paths: Vec<PathBuf>,
     /// Fill missing `<inertial>` from the collision shapes at this density (kg/m^3).
-    #[arg(long = "inertia-from-geometry", value_name = "DENSITY", allow_hyphen_values = true)]
+    #[arg(long = "inertia-from-geometry", value_name = "DENSITY", allow_hyphen_values = true, value_parser = super::numbers::density)]
     pub inertia_from_geometry: Option<f64>,
     /// An SRDF whose `<disable_collisions>` pairs are not checked.
     #[arg(long)]

@@ -56,6 +56,10 @@ pub struct CompareArgs {
     /// Run even when the pre-run sampled-data check refuses a controller design.
     #[arg(long)]
     pub force: bool,
+    /// The work budget of each run: the most RK4 steps it may take (overrides
+    /// `timing.max_steps`; default 1e9).
+    #[arg(long, value_name = "STEPS", value_parser = super::numbers::max_steps)]
+    pub max_steps: Option<f64>,
 }
 
 /// The metric columns of the table, `compare.csv` and `compare.json` (names of
@@ -90,7 +94,7 @@ pub fn gains_for(sc: &Scenario, name: &str) -> Option<(ControllerSpec, String)> 
 
 /// Runs `fjm compare`.
 pub fn run(args: &CompareArgs) -> Result<(), CliError> {
-    let base = load(Some(&args.scenario))?;
+    let base = load(Some(&args.scenario), args.max_steps)?;
     let names: Vec<&str> = args.controllers.split(',').map(str::trim).filter(|s| !s.is_empty()).collect();
     if names.is_empty() {
         return Err(CliError::input("--controllers: no controller named"));

@@ -82,9 +82,6 @@ pub struct DynamicsReport {
 fn vector(option: &str, s: Option<&str>, n: usize) -> Result<Vec<f64>, CliError> {
     let Some(s) = s else { return Ok(vec![0.0; n]) };
     let v = parse_vector(option, s)?;
-    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-        return Err(CliError::input(format!("{option}: values must be finite, got {x}")));
-    }
     expect_len(option, &v, n)?;
     Ok(v)
 }

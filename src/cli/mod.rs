@@ -6,10 +6,13 @@ pub mod check;
 pub mod compare;
 pub mod dynamics;
 pub mod merge;
+pub mod numbers;
 pub mod plant;
 pub mod robot;
 pub mod run;
 pub mod sweep;
+
+pub use numbers::abbreviate;
 
 /// An error that ends a command: a one-line message and an exit code.
 #[derive(Debug)]
@@ -42,7 +45,7 @@ impl std::fmt::Display for CliError {
     }
 }
 
-/// Parses a comma-separated list of numbers, naming the option in the error.
+/// Parses a comma-separated list of numbers (each under [`numbers::problem`]'s rule), naming the option in the error.
 pub fn parse_vector(option: &str, s: &str) -> Result<Vec<f64>, CliError> {
     s.split(',')
         .map(|t| t.trim())
@@ -51,7 +54,13 @@ pub fn parse_vector(option: &str, s: &str) -> Result<Vec<f64>, CliError> {
             if t.is_empty() {
                 return Err(CliError::input(format!("{option}: value {} is empty", k + 1)));
             }
-            t.parse::<f64>().map_err(|_| CliError::input(format!("{option}: `{t}` is not a number")))
+            match t.parse::<f64>() {
+                Ok(v) => match numbers::problem(v) {
+                    None => Ok(v),
+                    Some(why) => Err(CliError::input(format!("{option}: value {} (`{}`) {why}", k + 1, abbreviate(t)))),
+                },
+                Err(_) => Err(CliError::input(format!("{option}: value {} (`{}`) is not a number", k + 1, abbreviate(t)))),
+            }
         })
         .collect()
 }

@@ -24,7 +24,7 @@ pub struct PlantArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub u: String,
     /// Time (s); only disturbances depend on it, and there are none here.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = super::numbers::time)]
     pub t: f64,
     /// Print JSON (`xdot`, `joint_names`) instead of a table.
     #[arg(long)]

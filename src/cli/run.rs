@@ -45,18 +45,24 @@ pub struct RunArgs {
     /// Run even when the pre-run sampled-data check refuses the controller design.
     #[arg(long)]
     pub force: bool,
+    /// The work budget: the most RK4 steps the run may take (overrides `timing.max_steps`;
+    /// default 1e9).
+    #[arg(long, value_name = "STEPS", value_parser = super::numbers::max_steps)]
+    pub max_steps: Option<f64>,
 }
 
-/// Loads a scenario file, or the embedded default; errors are bad input (exit 2). What the
+/// Loads a scenario file, or the embedded default, with `--max-steps` applied; errors are
+/// bad input (exit 2). What the
 /// robot and drive files have to say (repaired inertias, a placeholder gear ratio) is printed
 /// on stderr as `warning: …` (a robot that does not load is reported when the run builds).
-pub fn load(path: Option<&Path>) -> Result<LoadedScenario, CliError> {
+pub fn load(path: Option<&Path>, max_steps: Option<f64>) -> Result<LoadedScenario, CliError> {
     let loaded = match path {
-        Some(p) => LoadedScenario::from_path(p),
-        None => LoadedScenario::from_str(
+        Some(p) => LoadedScenario::from_path_with(p, max_steps),
+        None => LoadedScenario::from_str_with(
             DEFAULT_SCENARIO,
             "<embedded scenarios/planar2_tracking.toml>",
             Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"),
+            max_steps,
         ),
     };
     let loaded = loaded.map_err(|e| CliError::input(e.to_string()))?;
@@ -186,7 +192,7 @@ pub fn default_out(name: &str) -> PathBuf {
 
 /// Runs `fjm run`.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
-    let loaded = load(args.scenario.as_deref())?;
+    let loaded = load(args.scenario.as_deref(), args.max_steps)?;
     let dir = args.out.clone().unwrap_or_else(|| default_out(&loaded.scenario.name));
     let opts = ExecuteOptions {
         out_dir: dir.clone(),

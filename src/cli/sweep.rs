@@ -48,17 +48,21 @@ pub struct SweepArgs {
     /// Run even when the pre-run sampled-data check refuses a point's controller design.
     #[arg(long)]
     pub force: bool,
+    /// The work budget of each run: the most RK4 steps it may take (overrides
+    /// `timing.max_steps`; default 1e9).
+    #[arg(long, value_name = "STEPS", value_parser = super::numbers::max_steps)]
+    pub max_steps: Option<f64>,
 }
 
 /// A sweep error as bad input, with the flag it is about.
 pub fn sweep_error(e: SweepError) -> CliError {
     CliError::input(match e {
-        SweepError::BadParam { arg, message } => format!("--param `{arg}`: {message}"),
+        SweepError::BadParam { arg, message } => format!("--param `{}`: {message}", super::abbreviate(&arg)),
         SweepError::DuplicateParam { path } => format!("--param {path}: given twice (give each path once, with all its values)"),
         SweepError::NoParams => "a sweep needs at least one --param".to_string(),
         SweepError::RangeInGrid { path } => format!("--param {path}: a range lo..hi needs --samples N (Monte Carlo)"),
         e @ SweepError::Samples { .. } => format!("--samples: {e}"),
-        e @ SweepError::BadShard { .. } => format!("--shard {e}"),
+        SweepError::BadShard { text } => format!("--shard `{}`: expected i/N with 0 ≤ i < N", super::abbreviate(&text)),
         e @ SweepError::Refused { .. } => format!("{e}; --force runs the sweep anyway"),
         other => other.to_string(),
     })
@@ -67,7 +71,7 @@ pub fn sweep_error(e: SweepError) -> CliError {
 /// Runs `fjm sweep`.
 #[allow(clippy::result_large_err)] // SweepError once per invocation
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
-    let base = load(Some(&args.scenario))?;
+    let base = load(Some(&args.scenario), args.max_steps)?;
     let params: Vec<SweepParam> = args.params.iter().map(|p| SweepParam::parse(p)).collect::<Result<_, _>>().map_err(sweep_error)?;
     let mode = match args.samples {
         Some(samples) => SweepMode::MonteCarlo { samples, seed: args.seed },

@@ -26,4 +26,5 @@ pub use sampled_check::{numerical_law, sampled_loop_check, LinearLaw, SampledLoo
 pub use spec::{build_controller, ControllerSpec};
 pub use surface::{
     coupled_zero_dynamics, design_surface, link_rows, smooth_loop_report, SmoothLoopReport, SurfaceDesign, SurfaceSpec, DEFAULT_POLE_LIMIT,
+    KAPPA_MAX,
 };

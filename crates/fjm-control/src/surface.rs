@@ -226,10 +226,15 @@ pub fn coupled_zero_dynamics(
     eig(&z)
 }
 
+/// The largest κ of [`SurfaceSpec::Scaled`]: zero-dynamics poles a million times the joint's
+/// own frequency are no design (the bound of `controller.surface.kappa` and `fjm analyze --kappa`).
+pub const KAPPA_MAX: f64 = 1e6;
+
 /// Designs C on the nominal model at configuration `q` (module docs); `ts` is the control
 /// period (the pole limit of [`SurfaceSpec::Scaled`] applies only when it is given); `along`
 /// are further configurations (e.g. samples of the reference) at which the coupled zero
 /// dynamics of the same C must also meet the limit and be stable.
+
 pub fn design_surface(
     spec: &SurfaceSpec,
     nominal: &FjmModel,
@@ -285,7 +290,7 @@ pub fn design_surface(
             (place(&p), p)
         }
         SurfaceSpec::Scaled { kappa, pole_limit } => {
-            if !(kappa.is_finite() && *kappa > 0.0 && *kappa <= 1e6) {
+            if !(kappa.is_finite() && *kappa > 0.0 && *kappa <= KAPPA_MAX) {
                 return Err(ControlError::InvalidParameter {
                     name: "surface.kappa".into(),
                     reason: format!("must lie in (0, 1e6], got {kappa}"),

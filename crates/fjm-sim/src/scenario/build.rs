@@ -32,10 +32,19 @@ impl LoadedScenario {
     /// # Errors
     /// [`ScenarioError`].
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        Self::from_path_with(path, None)
+    }
+
+    /// [`LoadedScenario::from_path`] with the work budget `timing.max_steps` set to
+    /// `max_steps` when given ([`Scenario::from_toml_str_with`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError`].
+    pub fn from_path_with(path: impl AsRef<Path>, max_steps: Option<f64>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io { path: path.to_path_buf(), message: e.to_string() })?;
         let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Self::from_str(&text, &path.display().to_string(), base_dir)
+        Self::from_str_with(&text, &path.display().to_string(), base_dir, max_steps)
     }
 
     /// Parses and validates scenario text whose robot paths are relative to `base_dir`.
@@ -43,7 +52,16 @@ impl LoadedScenario {
     /// # Errors
     /// [`ScenarioError`].
     pub fn from_str(text: &str, origin: &str, base_dir: impl Into<PathBuf>) -> Result<Self, ScenarioError> {
-        let scenario = Scenario::from_toml_str(text, origin)?;
+        Self::from_str_with(text, origin, base_dir, None)
+    }
+
+    /// [`LoadedScenario::from_str`] with the work budget `timing.max_steps` set to `max_steps`
+    /// when given.
+    ///
+    /// # Errors
+    /// [`ScenarioError`].
+    pub fn from_str_with(text: &str, origin: &str, base_dir: impl Into<PathBuf>, max_steps: Option<f64>) -> Result<Self, ScenarioError> {
+        let scenario = Scenario::from_toml_str_with(text, origin, max_steps)?;
         Ok(Self { scenario, base_dir: base_dir.into(), origin: origin.to_string(), text: Some(text.to_string()) })
     }
 

@@ -46,7 +46,7 @@ pub use sections::{
     InitialSpec, MetricsSpec, MimicSetting, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Timing,
     MAX_PLANT_STEPS,
 };
-pub use validate::MAX_MAGNITUDE;
+pub use validate::{number_problem, MAX_MAGNITUDE};
 
 use crate::collision::CollisionSpec;
 use crate::controllers::ControllerTables;
@@ -101,7 +101,20 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] naming the key, with its line and column.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-        let sc: Scenario = fjm_toml::from_str(text).map_err(|e| ScenarioError::from_toml(e, origin))?;
+        Self::from_toml_str_with(text, origin, None)
+    }
+
+    /// [`Scenario::from_toml_str`] with the work budget `timing.max_steps` set to `max_steps`
+    /// when given (`--max-steps`), before the scenario is validated: a scenario over the
+    /// default budget loads when the caller raises it.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the key, with its line and column.
+    pub fn from_toml_str_with(text: &str, origin: &str, max_steps: Option<f64>) -> Result<Scenario, ScenarioError> {
+        let mut sc: Scenario = fjm_toml::from_str(text).map_err(|e| ScenarioError::from_toml(e, origin))?;
+        if max_steps.is_some() {
+            sc.timing.max_steps = max_steps;
+        }
         let keys = fjm_toml::KeyIndex::new(text);
         validate::check_numbers(&keys).and_then(|()| sc.validate()).map_err(|mut e| {
             e.set_context(origin, Some(&keys));

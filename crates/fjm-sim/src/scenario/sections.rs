@@ -268,7 +268,7 @@ impl Timing {
                 key,
                 format!(
                     "{:.3e} RK4 steps ({intervals:.3e} control samples × {m:.3e} steps each) exceed the work budget of {budget:.3e}: \
-                     raise plant_step, shorten the run, or raise the budget with timing.max_steps",
+                     raise plant_step, shorten the run, or raise the budget with timing.max_steps (`--max-steps` on the command line)",
                     intervals * m
                 ),
             ));

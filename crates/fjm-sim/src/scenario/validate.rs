@@ -36,17 +36,26 @@ pub(super) fn len_is(key: &str, v: &[f64], n: usize, what: &str) -> Result<(), S
 /// fuzzer's, refused before anything is built.
 pub const MAX_MAGNITUDE: f64 = 1e12;
 
-/// Every number written in the file is finite, at most [`MAX_MAGNITUDE`] in magnitude and
-/// not subnormal (0 is fine); `timing.max_steps`, a count, may be larger.
+/// What is wrong with the number `x` at the dotted key `path`, if anything: the rule every
+/// number of a scenario (and every numeric flag and sweep value) obeys: finite, at most
+/// [`MAX_MAGNITUDE`] in magnitude and not subnormal (0 is fine); `timing.max_steps`, a count,
+/// may be larger.
+pub fn number_problem(path: &str, x: f64) -> Option<&'static str> {
+    if !x.is_finite() {
+        Some("must be a finite number")
+    } else if x.abs() > MAX_MAGNITUDE && path != "timing.max_steps" {
+        Some("is out of range (no number may exceed 1e12 in magnitude)")
+    } else if x != 0.0 && !x.is_normal() {
+        Some("is subnormal (too close to 0 to be a physical value; write 0 or a normal number)")
+    } else {
+        None
+    }
+}
+
+/// Every number written in the file obeys [`number_problem`]'s rule.
 pub(super) fn check_numbers(keys: &KeyIndex) -> Result<(), ScenarioError> {
     for (path, x, location) in keys.numbers() {
-        let why = if !x.is_finite() {
-            "must be a finite number"
-        } else if x.abs() > MAX_MAGNITUDE && path != "timing.max_steps" {
-            "is out of range (no number in a scenario may exceed 1e12 in magnitude)"
-        } else if x != 0.0 && !x.is_normal() {
-            "is subnormal (too close to 0 to be a physical value; write 0 or a normal number)"
-        } else {
+        let Some(why) = number_problem(path, x) else {
             continue;
         };
         return Err(ScenarioError::Invalid {

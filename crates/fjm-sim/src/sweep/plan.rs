@@ -62,8 +62,13 @@ impl SweepParam {
         if let Some((lo, hi)) = vals.split_once("..") {
             let num = |s: &str| s.trim().parse::<f64>().map_err(|_| bad(format!("`{}` is not a number", s.trim())));
             let (lo, hi) = (num(lo)?, num(hi)?);
-            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                return Err(bad("a range needs finite lo ≤ hi".into()));
+            for x in [lo, hi] {
+                if let Some(why) = crate::scenario::number_problem(path, x) {
+                    return Err(bad(format!("`{x:e}` {why}")));
+                }
+            }
+            if lo > hi {
+                return Err(bad("a range needs lo ≤ hi".into()));
             }
             return Ok(Self { path: path.to_string(), values: ParamValues::Range { lo, hi } });
         }
@@ -71,8 +76,10 @@ impl SweepParam {
         if list.is_empty() {
             return Err(bad("no values".into()));
         }
-        if let Some(f) = list.iter().filter_map(toml::Value::as_float).find(|f| !f.is_finite()) {
-            return Err(bad(format!("`{f}` is not a finite number")));
+        for f in list.iter().filter_map(|v| v.as_float().or(v.as_integer().map(|i| i as f64))) {
+            if let Some(why) = crate::scenario::number_problem(path, f) {
+                return Err(bad(format!("`{f:e}` {why}")));
+            }
         }
         Ok(Self { path: path.to_string(), values: ParamValues::List(list) })
     }
