@@ -71,25 +71,46 @@ pub(super) fn check_value(scope: &Scope, key: &str, check: Check, v: f64, locati
     }
 }
 
-/// The physically meaningful range of a drive quantity (`docs/drive-file.md`): values outside
-/// are impossible for a real drive (a subnormal rotor inertia, a gear ratio of 1e-300) and
-/// refused. 0 stays allowed where the key allows it (dampings).
+/// The physically meaningful range `[min, max]` of each drive quantity, as the table
+/// "Ranges" of `docs/drive-file.md` lists it (a test compares the two): values outside are
+/// impossible for a real drive (a subnormal rotor inertia, a gear ratio of 1e-300) and
+/// refused. 0 stays allowed where the key allows it (dampings, `back_emf_constant`); the
+/// efficiencies lie in (0, 1].
+pub const RANGES: &[(&str, f64, f64)] = &[
+    ("rotor_inertia", 1e-12, 1e6),
+    ("inertia", 1e-12, 1e6),
+    ("gear_ratio", 1e-3, 1e6),
+    ("stiffness", 1e-6, 1e12),
+    ("motor_damping", 1e-15, 1e9),
+    ("link_damping", 1e-15, 1e9),
+    ("damping", 1e-15, 1e9),
+    ("back_emf_damping", 1e-15, 1e9),
+    ("input_limit", 1e-9, 1e9),
+    ("input_gain", 1e-9, 1e9),
+    ("torque_constant", 1e-9, 1e6),
+    ("back_emf_constant", 1e-9, 1e6),
+    ("resistance", 1e-9, 1e9),
+];
+
+/// The range of `key` in [`RANGES`].
 pub(super) fn range(key: &str) -> Option<(f64, f64)> {
-    Some(match key {
-        "rotor_inertia" | "inertia" => (1e-12, 1e6),
-        "gear_ratio" => (1e-3, 1e6),
-        "stiffness" => (1e-6, 1e12),
-        "motor_damping" | "link_damping" | "damping" | "back_emf_damping" => (1e-15, 1e9),
-        "input_limit" | "input_gain" => (1e-9, 1e9),
-        "torque_constant" | "back_emf_constant" => (1e-9, 1e6),
-        "resistance" => (1e-9, 1e9),
-        _ => return None,
-    })
+    RANGES.iter().find(|(k, _, _)| *k == key).map(|&(_, min, max)| (min, max))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_signed_key_has_a_range_and_every_range_a_key() {
+        for (k, check, _) in KEYS {
+            let ranged = range(k).is_some();
+            assert_eq!(ranged, matches!(check, Check::Positive | Check::NonNegative), "{k}");
+        }
+        for (k, min, max) in RANGES {
+            assert!(KEYS.iter().any(|e| e.0 == *k) && min > &0.0 && min < max, "{k}");
+        }
+    }
 
     #[test]
     fn misspelt_keys_get_a_suggestion() {

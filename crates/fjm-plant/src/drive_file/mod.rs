@@ -40,6 +40,7 @@ use toml::de::DeValue;
 
 pub use error::{DriveError, Scope};
 pub use fjm_toml::Location;
+pub use keys::RANGES;
 pub use read::glob_match;
 
 use crate::drives::{Drive, DriveKind, InputKind};
