@@ -57,8 +57,9 @@ pub fn run(args: &PlantArgs) -> Result<(), CliError> {
         println!("{out}");
     } else {
         println!("{:<24} {:>16} {:>16} {:>16} {:>16}", "joint", "dq/dt", "dθm/dt", "d²q/dt²", "d²θm/dt²");
+        let xd = fjm_plant::StateRef::split(&xdot, n);
         for (i, name) in model.joint_names().iter().enumerate() {
-            println!("{:<24} {:>16.9e} {:>16.9e} {:>16.9e} {:>16.9e}", name, xdot[i], xdot[n + i], xdot[2 * n + i], xdot[3 * n + i]);
+            println!("{:<24} {:>16.9e} {:>16.9e} {:>16.9e} {:>16.9e}", name, xd.q[i], xd.theta[i], xd.qd[i], xd.thetad[i]);
         }
     }
     Ok(())

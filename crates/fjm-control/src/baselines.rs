@@ -12,7 +12,7 @@
 //!   `v = q̈_d + Kd ė + Kp e`, `τ_cmd = D v + C q̇ + g + b_l q̇` (RNEA).
 
 use fjm_dynamics::rnea;
-use fjm_plant::{FjmModel, PlantWorkspace};
+use fjm_plant::{link_side_scales, Block, FjmModel, PlantWorkspace, StateRef};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -88,9 +88,9 @@ impl BlSmc {
         let d = design_surface(&cfg.surface, &nominal, q_design, ts, along)?;
         let n = nominal.n();
         let r = nominal.reduction();
-        let t_scale: Vec<f64> = (0..4 * n).map(|k| if matches!(k / n, 1 | 3) { r[k % n] } else { 1.0 }).collect();
+        let t_scale = link_side_scales(r);
         let b = nominal.input_matrix_diag();
-        let ctb: Vec<f64> = (0..n).map(|i| d.c[(i, 3 * n + i)] * r[i] * b[i]).collect();
+        let ctb: Vec<f64> = (0..n).map(|i| d.c[(i, Block::Thetad.index(n, i))] * r[i] * b[i]).collect();
         if ctb.iter().any(|v| v.abs() < 1e-300 || !v.is_finite()) {
             return Err(ControlError::SingularCb { sigma_min: 0.0 });
         }
@@ -198,7 +198,8 @@ impl Controller for PdGravity {
     }
     fn compute(&mut self, _t: f64, x: &[f64], reference: &ReferenceSample<'_>, _z: &[f64], u: &mut [f64], _zdot: &mut [f64]) {
         let n = self.nominal.n();
-        let (xd, xdd) = (reference.x_des, reference.xdot_des);
+        let (xd, xdd) = (StateRef::split(reference.x_des, n), StateRef::split(reference.xdot_des, n));
+        let x = StateRef::split(x, n);
         let limits = self.nominal.input_limits();
         for i in 0..n {
             let (r, ks, j, b) = (
@@ -207,10 +208,10 @@ impl Controller for PdGravity {
                 self.nominal.rotor_inertia()[i],
                 self.nominal.motor_damping()[i],
             );
-            let mut tau = self.kp[i] * (xd[n + i] - x[n + i]) + self.kd[i] * (xd[3 * n + i] - x[3 * n + i]);
+            let mut tau = self.kp[i] * (xd.theta[i] - x.theta[i]) + self.kd[i] * (xd.thetad[i] - x.thetad[i]);
             if self.feedforward {
                 // J θ̈m_d + B θ̇m_d + r Ks (r θm_d − q_d)
-                tau += j * xdd[3 * n + i] + b * xd[3 * n + i] + r * ks * (r * xd[n + i] - xd[i]);
+                tau += j * xdd.thetad[i] + b * xd.thetad[i] + r * ks * (r * xd.theta[i] - xd.q[i]);
             }
             u[i] = motor_torque_to_input(&self.nominal, i, tau).clamp(-limits[i], limits[i]);
         }
@@ -278,13 +279,14 @@ impl Controller for Composite {
     }
     fn compute(&mut self, _t: f64, x: &[f64], reference: &ReferenceSample<'_>, _z: &[f64], u: &mut [f64], _zdot: &mut [f64]) {
         let n = self.nominal.n();
-        let (xd, xdd) = (reference.x_des, reference.xdot_des);
+        let (xd, xdd) = (StateRef::split(reference.x_des, n), StateRef::split(reference.xdot_des, n));
+        let x = StateRef::split(x, n);
         // v = q̈_d + Kd (q̇_d − q̇) + Kp (q_d − q)
         for i in 0..n {
-            self.v[i] = xdd[2 * n + i] + self.kd[i] * (xd[2 * n + i] - x[2 * n + i]) + self.kp[i] * (xd[i] - x[i]);
+            self.v[i] = xdd.qd[i] + self.kd[i] * (xd.qd[i] - x.qd[i]) + self.kp[i] * (xd.q[i] - x.q[i]);
         }
         // τ_cmd = D v + C q̇ + g (RNEA) + b_l q̇
-        rnea(self.nominal.rigid(), self.ws.rigid(), &x[..n], &x[2 * n..3 * n], &self.v, &mut self.tau);
+        rnea(self.nominal.rigid(), self.ws.rigid(), x.q, x.qd, &self.v, &mut self.tau);
         let limits = self.nominal.input_limits();
         for i in 0..n {
             let (r, j, b, bl) = (
@@ -293,10 +295,10 @@ impl Controller for Composite {
                 self.nominal.motor_damping()[i],
                 self.nominal.link_damping()[i],
             );
-            let tau_cmd = self.tau[i] + bl * x[2 * n + i];
+            let tau_cmd = self.tau[i] + bl * x.qd[i];
             let nr = 1.0 / r;
             // u = r τ_cmd + N (J v + B q̇) + K_f (N q̇ − θ̇m)
-            let tau_m = r * tau_cmd + nr * (j * self.v[i] + b * x[2 * n + i]) + self.kf[i] * (nr * x[2 * n + i] - x[3 * n + i]);
+            let tau_m = r * tau_cmd + nr * (j * self.v[i] + b * x.qd[i]) + self.kf[i] * (nr * x.qd[i] - x.thetad[i]);
             u[i] = motor_torque_to_input(&self.nominal, i, tau_m).clamp(-limits[i], limits[i]);
         }
     }

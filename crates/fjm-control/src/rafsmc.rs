@@ -17,7 +17,7 @@
 //! experiment ([`RafsmcConfig::literal_2n`]): half of s is then uncontrolled and it does not
 //! converge (docs/deviations.md §3).
 
-use fjm_plant::{FjmModel, PlantWorkspace};
+use fjm_plant::{link_side_scale, Block, FjmModel, PlantWorkspace};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -238,7 +238,9 @@ fn apply_c(c_diag: &Option<[Vec<f64>; 4]>, c: &DMatrix<f64>, v: &DVector<f64>, o
         Some(d) => {
             let n = d[0].len();
             for i in 0..n {
-                out[i] = d[0][i] * v[i] + d[1][i] * v[n + i] + d[2][i] * v[2 * n + i] + d[3][i] * v[3 * n + i];
+                let k = |b: Block| b.index(n, i);
+                out[i] =
+                    d[0][i] * v[k(Block::Q)] + d[1][i] * v[k(Block::Theta)] + d[2][i] * v[k(Block::Qd)] + d[3][i] * v[k(Block::Thetad)];
             }
         }
         None => out.gemv(1.0, c, v, 0.0),
@@ -307,17 +309,17 @@ impl Rafsmc {
         let n = nominal.n();
         let design = design_surface(&cfg.surface, &nominal, q_design, ts, along)?;
         let r = nominal.reduction();
-        let t_scale: Vec<f64> = (0..4 * n).map(|k| if cfg.consistent_units && matches!(k / n, 1 | 3) { r[k % n] } else { 1.0 }).collect();
+        let t_scale: Vec<f64> = (0..4 * n).map(|k| if cfg.consistent_units { link_side_scale(r, k) } else { 1.0 }).collect();
         // C on link-side units; without consistent units fold T into C (same surface).
         let m = if cfg.literal_2n { 2 * n } else { n };
         let mut c = DMatrix::zeros(m, 4 * n);
         for i in 0..n {
             for col in 0..4 * n {
-                let (blk, j) = (col / n, col % n);
-                let unit = if !cfg.consistent_units && matches!(blk, 1 | 3) { r[j] } else { 1.0 };
+                let motor_side = Block::of(col, n).is_motor_side();
+                let unit = if cfg.consistent_units { 1.0 } else { link_side_scale(r, col) };
                 let val = design.c[(i, col)] * unit;
                 // literal: rows 0..n link errors (C1, C3); rows n..2n motor errors (C2, C4)
-                let row = if cfg.literal_2n && matches!(blk, 1 | 3) { n + i } else { i };
+                let row = if cfg.literal_2n && motor_side { n + i } else { i };
                 c[(row, col)] = val;
             }
         }
@@ -326,7 +328,8 @@ impl Rafsmc {
         let mut ctb = DMatrix::zeros(m, n);
         for row in 0..m {
             for j in 0..n {
-                ctb[(row, j)] = c[(row, 3 * n + j)] * t_scale[3 * n + j] * b[j];
+                let k = Block::Thetad.index(n, j);
+                ctb[(row, j)] = c[(row, k)] * t_scale[k] * b[j];
             }
         }
         let svd = ctb.clone().svd(true, true);
@@ -341,7 +344,7 @@ impl Rafsmc {
             svd.pseudo_inverse(1e-12).map_err(|_| ControlError::SingularCb { sigma_min })?
         };
         let c_norm = if cfg.norm_c34 {
-            c.columns(2 * n, 2 * n).into_owned().svd(false, false).singular_values.max()
+            c.columns(Block::Qd.offset(n), 2 * n).into_owned().svd(false, false).singular_values.max()
         } else {
             c.clone().svd(false, false).singular_values.max()
         };

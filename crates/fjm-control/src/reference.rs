@@ -13,6 +13,7 @@
 //! `x_des` given explicitly, as the paper does ([`ExplicitReference`]).
 
 use fjm_dynamics::{rnea, Model, Workspace};
+use fjm_plant::StateMut;
 use num_dual::Dual2_64;
 use serde::{Deserialize, Serialize};
 
@@ -259,20 +260,21 @@ impl Reference for ConsistentReference {
             self.qdd[i] = Dual2_64::new(d[2], d[3], d[4]);
         }
         rnea(&self.model, &mut self.ws, &self.q, &self.qd, &self.qdd, &mut self.tau);
+        let (xs, xds) = (StateMut::split(x_des, n), StateMut::split(xdot_des, n));
         for i in 0..n {
             // τ_d += B_l q̇_d (link damping is part of the link equation)
             self.tau[i] += self.qd[i] * self.link_damping[i];
             let (q, tau) = (self.q[i], self.tau[i]);
             let (r, ks) = (self.reduction[i], self.stiffness[i]);
             // θm_d = r⁻¹ (q_d + Ks⁻¹ τ_d), and its derivatives from τ̇_d, τ̈_d
-            x_des[i] = q.re;
-            x_des[n + i] = (q.re + tau.re / ks) / r;
-            x_des[2 * n + i] = q.v1;
-            x_des[3 * n + i] = (q.v1 + tau.v1 / ks) / r;
-            xdot_des[i] = q.v1;
-            xdot_des[n + i] = x_des[3 * n + i];
-            xdot_des[2 * n + i] = q.v2;
-            xdot_des[3 * n + i] = (q.v2 + tau.v2 / ks) / r;
+            xs.q[i] = q.re;
+            xs.theta[i] = (q.re + tau.re / ks) / r;
+            xs.qd[i] = q.v1;
+            xs.thetad[i] = (q.v1 + tau.v1 / ks) / r;
+            xds.q[i] = q.v1;
+            xds.theta[i] = xs.thetad[i];
+            xds.qd[i] = q.v2;
+            xds.thetad[i] = (q.v2 + tau.v2 / ks) / r;
         }
     }
 }

@@ -27,7 +27,7 @@
 //! (docs/controller.md).
 
 use fjm_dynamics::crba;
-use fjm_plant::{eigenvalues, linearize_exact, FjmModel, PlantWorkspace};
+use fjm_plant::{eigenvalues, linearize_exact, Block, FjmModel, PlantWorkspace};
 use nalgebra::{Complex, DMatrix};
 use serde::{Deserialize, Serialize};
 
@@ -190,9 +190,10 @@ pub fn link_rows(nominal: &FjmModel, q: &[f64]) -> (DMatrix<f64>, DMatrix<f64>, 
     let lin = linearize_exact(nominal, &x_eq, &u_eq);
     let r = nominal.reduction();
     let a = &lin.a;
-    let aqq = DMatrix::from_fn(n, n, |i, j| a[(2 * n + i, j)]);
-    let aqm = DMatrix::from_fn(n, n, |i, j| a[(2 * n + i, n + j)] / r[j]);
-    let aqv = DMatrix::from_fn(n, n, |i, j| a[(2 * n + i, 2 * n + j)]);
+    let row = |i| Block::Qd.index(n, i);
+    let aqq = DMatrix::from_fn(n, n, |i, j| a[(row(i), Block::Q.index(n, j))]);
+    let aqm = DMatrix::from_fn(n, n, |i, j| a[(row(i), Block::Theta.index(n, j))] / r[j]);
+    let aqv = DMatrix::from_fn(n, n, |i, j| a[(row(i), Block::Qd.index(n, j))]);
     (aqq, aqm, aqv)
 }
 
@@ -422,7 +423,8 @@ pub fn smooth_loop_report(
     let abar = &t * &a * &t_inv;
     let mut bbar = DMatrix::zeros(nx, n);
     for (j, b) in nominal.input_matrix_diag().iter().enumerate() {
-        bbar[(3 * n + j, j)] = t_scale[3 * n + j] * b;
+        let k = Block::Thetad.index(n, j);
+        bbar[(k, j)] = t_scale[k] * b;
     }
     let cb = c * &bbar;
     let cb_pinv = cb.clone().pseudo_inverse(1e-12).map_err(|_| ControlError::SingularCb { sigma_min: 0.0 })?;

@@ -36,6 +36,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlantError;
+use crate::state::{link_side_scale, StateRef};
 
 fn infinity() -> f64 {
     f64::INFINITY
@@ -138,12 +139,11 @@ impl<'a> EvalContext<'a> {
         for (k, (&ek, &xk)) in e.iter().zip(x).enumerate() {
             en += ek * ek;
             xn += xk * xk;
-            let block = k / n;
             // T = diag(I, r, I, r)
-            let s = if block == 1 || block == 3 { reduction[k % n] * ek } else { ek };
+            let s = link_side_scale(reduction, k) * ek;
             es += s * s;
         }
-        Self { t, q: &x[..n], error_norm: en.sqrt(), scaled_error_norm: es.sqrt(), state_norm: xn.sqrt() }
+        Self { t, q: StateRef::split(x, n).q, error_norm: en.sqrt(), scaled_error_norm: es.sqrt(), state_norm: xn.sqrt() }
     }
 }
 

@@ -28,6 +28,7 @@ use nalgebra::DMatrix;
 use crate::disturbance::{DisturbanceInputs, EvalContext};
 use crate::drives::Drive;
 use crate::error::PlantError;
+use crate::state::{Block, StateMut, StateRef};
 
 /// The flexible-joint plant: an immutable rigid model plus one drive per movable joint.
 #[derive(Clone, Debug)]
@@ -240,9 +241,7 @@ impl FjmModel {
         if let Some(u) = u {
             check_len("u", u, n);
         }
-        let (q, rest) = x.split_at(n);
-        let (theta, rest) = rest.split_at(n);
-        let (qd, thetad) = rest.split_at(n);
+        let StateRef { q, theta, qd, thetad } = StateRef::split(x, n);
         // τ = Ks (r θm − q) − b_l q̇
         for i in 0..n {
             ws.tau[i] = self.ks[i] * (self.r[i] * theta[i] - q[i]) - self.bl[i] * qd[i];
@@ -257,13 +256,11 @@ impl FjmModel {
                 ws.tau[i] += ws.link_h[i];
             }
         }
-        let (xd_q, rest) = xdot.split_at_mut(n);
-        let (xd_theta, rest) = rest.split_at_mut(n);
-        let (xd_qd, xd_thetad) = rest.split_at_mut(n);
-        xd_q.copy_from_slice(qd);
-        xd_theta.copy_from_slice(thetad);
+        let xd = StateMut::split(xdot, n);
+        xd.q.copy_from_slice(qd);
+        xd.theta.copy_from_slice(thetad);
         // q̈ = D⁻¹(τ − C q̇ − g)
-        aba(&self.rigid, &mut ws.rigid, q, qd, &ws.tau, xd_qd);
+        aba(&self.rigid, &mut ws.rigid, q, qd, &ws.tau, xd.qd);
         for i in 0..n {
             // J θ̈m = k_u U + F_a f_a + d_m − (B + b_emf) θ̇m − r Ks (r θm − q)
             let mut torque = -self.bm[i] * thetad[i] - self.r[i] * self.ks[i] * (self.r[i] * theta[i] - q[i]);
@@ -274,7 +271,7 @@ impl FjmModel {
             if disturbances.is_some() {
                 torque += ws.motor_h[i];
             }
-            xd_thetad[i] = torque / self.j[i];
+            xd.thetad[i] = torque / self.j[i];
         }
     }
 
@@ -286,8 +283,10 @@ impl FjmModel {
     pub fn phi(&self, ws: &mut PlantWorkspace, x: &[f64], out: &mut [f64]) {
         self.drift(ws, x, out);
         let n = self.n();
-        out[..2 * n].fill(0.0);
-        out[3 * n..].fill(0.0);
+        let o = StateMut::split(out, n);
+        o.q.fill(0.0);
+        o.theta.fill(0.0);
+        o.thetad.fill(0.0);
     }
 
     /// `A x` (4n). Does not allocate.
@@ -298,13 +297,15 @@ impl FjmModel {
         let n = self.n();
         check_len("x", x, 4 * n);
         check_len("out", out, 4 * n);
-        out[..n].copy_from_slice(&x[2 * n..3 * n]);
-        out[n..2 * n].copy_from_slice(&x[3 * n..]);
-        out[2 * n..3 * n].fill(0.0);
+        let x = StateRef::split(x, n);
+        let o = StateMut::split(out, n);
+        o.q.copy_from_slice(x.qd);
+        o.theta.copy_from_slice(x.thetad);
+        o.qd.fill(0.0);
         for i in 0..n {
             // J⁻¹(r Ks q − r² Ks θm − (B + b_emf) θ̇m)
-            out[3 * n + i] =
-                (self.r[i] * self.ks[i] * x[i] - self.r[i] * self.r[i] * self.ks[i] * x[n + i] - self.bm[i] * x[3 * n + i]) / self.j[i];
+            o.thetad[i] =
+                (self.r[i] * self.ks[i] * x.q[i] - self.r[i] * self.r[i] * self.ks[i] * x.theta[i] - self.bm[i] * x.thetad[i]) / self.j[i];
         }
     }
 
@@ -312,12 +313,14 @@ impl FjmModel {
     pub fn a_matrix(&self) -> DMatrix<f64> {
         let n = self.n();
         let mut a = DMatrix::zeros(4 * n, 4 * n);
+        let (q, th, qd, thd) =
+            (|i| Block::Q.index(n, i), |i| Block::Theta.index(n, i), |i| Block::Qd.index(n, i), |i| Block::Thetad.index(n, i));
         for i in 0..n {
-            a[(i, 2 * n + i)] = 1.0;
-            a[(n + i, 3 * n + i)] = 1.0;
-            a[(3 * n + i, i)] = self.r[i] * self.ks[i] / self.j[i];
-            a[(3 * n + i, n + i)] = -self.r[i] * self.r[i] * self.ks[i] / self.j[i];
-            a[(3 * n + i, 3 * n + i)] = -self.bm[i] / self.j[i];
+            a[(q(i), qd(i))] = 1.0;
+            a[(th(i), thd(i))] = 1.0;
+            a[(thd(i), q(i))] = self.r[i] * self.ks[i] / self.j[i];
+            a[(thd(i), th(i))] = -self.r[i] * self.r[i] * self.ks[i] / self.j[i];
+            a[(thd(i), thd(i))] = -self.bm[i] / self.j[i];
         }
         a
     }
@@ -327,7 +330,7 @@ impl FjmModel {
         let n = self.n();
         let mut b = DMatrix::zeros(4 * n, n);
         for i in 0..n {
-            b[(3 * n + i, i)] = self.b_in[i];
+            b[(Block::Thetad.index(n, i), i)] = self.b_in[i];
         }
         b
     }
@@ -342,7 +345,7 @@ impl FjmModel {
         ws.check(self);
         let n = self.n();
         check_len("x", x, 4 * n);
-        let (q, theta, qd, thetad) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n], &x[3 * n..]);
+        let StateRef { q, theta, qd, thetad } = StateRef::split(x, n);
         let mut e = kinetic_energy(&self.rigid, &mut ws.rigid, q, qd) + potential_energy(&self.rigid, &mut ws.rigid, q);
         for i in 0..n {
             let delta = self.r[i] * theta[i] - q[i];
@@ -378,8 +381,9 @@ impl FjmModel {
         check_len("q", q, n);
         gravity(&self.rigid, &mut ws.rigid, q, &mut ws.g);
         let mut x = vec![0.0; 4 * n];
-        x[..n].copy_from_slice(q);
-        self.motor_angle_for(q, &ws.g, &mut x[n..2 * n]);
+        let s = StateMut::split(&mut x, n);
+        s.q.copy_from_slice(q);
+        self.motor_angle_for(q, &ws.g, s.theta);
         let u = (0..n).map(|i| self.r[i] * ws.g[i] / self.ku[i]).collect();
         (x, u)
     }

@@ -64,6 +64,7 @@ pub mod fjm_model;
 pub mod integrate;
 pub mod linearize;
 pub mod perturbation;
+pub mod state;
 
 pub use disturbance::{Channel, DisturbanceInputs, Disturbances, EvalContext, Term};
 pub use drive_file::{
@@ -81,3 +82,4 @@ pub use linearize::{
     Mode,
 };
 pub use perturbation::{Perturbation, Scale};
+pub use state::{link_side_scale, link_side_scales, Block, StateMut, StateRef};

@@ -26,6 +26,7 @@
 
 use std::collections::BTreeMap;
 
+use fjm_plant::StateRef;
 use serde::{Deserialize, Serialize};
 
 use crate::run::{Record, Sample, SampleSink};
@@ -562,9 +563,10 @@ impl MetricsAccumulator {
         let after = t >= self.opts.transient - 1e-12;
         let (mut a, mut b, mut c, mut d, mut e) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let mut sat = false;
+        let (xs, xs_des) = (StateRef::split(x, n), StateRef::split(x_des, n));
         for i in 0..n {
-            let eq = x[i] - x_des[i];
-            let et = x[n + i] - x_des[n + i];
+            let eq = xs.q[i] - xs_des.q[i];
+            let et = xs.theta[i] - xs_des.theta[i];
             a += eq * eq;
             b += et * et;
             c += (r[i] * et) * (r[i] * et);

@@ -20,6 +20,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use fjm_plant::StateRef;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -195,9 +196,10 @@ impl SampleSink for PlotTrace {
         v[9 * n..9 * n + nd].copy_from_slice(s.diag);
         v[9 * n + nd..9 * n + nd + s.z.len()].copy_from_slice(s.z);
         let (mut a, mut b, mut d, mut e) = (0.0, 0.0, 0.0, 0.0);
+        let (x, xd) = (StateRef::split(s.x, n), StateRef::split(s.x_des, n));
         for (i, &ri) in r.iter().enumerate().take(n) {
-            let eq = s.x[i] - s.x_des[i];
-            let et = ri * (s.x[n + i] - s.x_des[n + i]);
+            let eq = x.q[i] - xd.q[i];
+            let et = ri * (x.theta[i] - xd.theta[i]);
             a += eq * eq;
             b += et * et;
             d += (eq - et) * (eq - et);

@@ -234,7 +234,7 @@ fn evaluate_built(loaded: &LoadedScenario, mut sim: Simulation) -> Result<Evalua
 fn prediction_scale(sc: &Scenario, layout: &Record) -> Option<Vec<f64>> {
     let fjm_control::ControllerSpec::Rafsmc(cfg) = &sc.controller else { return None };
     let n = layout.n();
-    Some((0..4 * n).map(|j| if cfg.consistent_units && matches!(j / n, 1 | 3) { layout.reduction[j % n] } else { 1.0 }).collect())
+    Some(if cfg.consistent_units { fjm_plant::link_side_scales(&layout.reduction) } else { vec![1.0; 4 * n] })
 }
 
 /// The RAFSMC predictions from the metrics accumulated with [`prediction_scale`]'s weights

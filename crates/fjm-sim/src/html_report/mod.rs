@@ -21,6 +21,7 @@ pub mod scene;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use fjm_plant::StateRef;
 use serde_json::{json, Value};
 
 use crate::metrics::{format_metric as num, format_optional_metric as opt};
@@ -188,8 +189,8 @@ pub fn page_data(loaded: &LoadedScenario, runs: &[ReportRun<'_>], compare: bool)
 /// Deflection `r θm − q` of joint i at sample k (link side).
 fn deflection(rec: &Record, k: usize, i: usize) -> f64 {
     let n = rec.n();
-    let x = rec.x(k);
-    rec.reduction[i] * x[n + i] - x[i]
+    let x = StateRef::split(rec.x(k), n);
+    rec.reduction[i] * x.theta[i] - x.q[i]
 }
 
 /// Bucket ranges of `len` samples, at most [`PLOT_BUCKETS`].
@@ -252,12 +253,12 @@ fn norm(v: impl Iterator<Item = f64>) -> f64 {
 /// ‖q − q_d‖, ‖r(θm − θm_d)‖, ‖(rθm − q) − (rθm_d − q_d)‖ at sample k.
 fn error_norms(rec: &Record, k: usize) -> [f64; 3] {
     let n = rec.n();
-    let (x, d) = (rec.x(k), rec.x_des(k));
+    let (x, d) = (StateRef::split(rec.x(k), n), StateRef::split(rec.x_des(k), n));
     let r = &rec.reduction;
     [
-        norm((0..n).map(|i| x[i] - d[i])),
-        norm((0..n).map(|i| r[i] * (x[n + i] - d[n + i]))),
-        norm((0..n).map(|i| (r[i] * x[n + i] - x[i]) - (r[i] * d[n + i] - d[i]))),
+        norm((0..n).map(|i| x.q[i] - d.q[i])),
+        norm((0..n).map(|i| r[i] * (x.theta[i] - d.theta[i]))),
+        norm((0..n).map(|i| (r[i] * x.theta[i] - x.q[i]) - (r[i] * d.theta[i] - d.q[i]))),
     ]
 }
 
@@ -293,7 +294,11 @@ fn run_plots(rec: &Record) -> Vec<Value> {
             "rad",
             false,
             &rec.t,
-            &per_joint(rec, &|k, i| r[i] * rec.x(k)[n + i], Some(&|k, i| r[i] * rec.x_des(k)[n + i])),
+            &per_joint(
+                rec,
+                &|k, i| r[i] * StateRef::split(rec.x(k), n).theta[i],
+                Some(&|k, i| r[i] * StateRef::split(rec.x_des(k), n).theta[i]),
+            ),
         ),
         plot_json("joint deflection r·θm − q", "rad", false, &rec.t, &per_joint(rec, &|k, i| deflection(rec, k, i), None)),
         plot_json(

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use fjm_control::{build_controller, ConsistentReference, ExplicitReference, Reference};
 use fjm_dynamics::{rnea, Workspace};
-use fjm_plant::{Channel, FjmModel, PlantError};
+use fjm_plant::{Channel, FjmModel, PlantError, StateMut, StateRef};
 
 use super::error::{invalid, ScenarioError};
 use super::validate::{control_error, len_is};
@@ -227,23 +227,24 @@ fn initial_state(init: &InitialSpec, plant: &FjmModel, x_des: &[f64], xdot_des: 
     let voff = init.velocity_offset.as_ref().unwrap_or(&zeros);
     len_is("initial.velocity_offset", voff, n, "one per joint")?;
     let mut x = x_des.to_vec();
+    let s = StateMut::split(&mut x, n);
     for i in 0..n {
-        x[i] += offset[i];
-        x[2 * n + i] += voff[i];
+        s.q[i] += offset[i];
+        s.qd[i] += voff[i];
     }
     if init.motor == MotorStart::Consistent {
         // τ = D(q0) q̈_d + C(q0, q̇0) q̇0 + g(q0) + b_l q̇0;  θm0 = r⁻¹ (q0 + Ks⁻¹ τ)
         let rigid = plant.rigid();
         let mut ws = Workspace::new(rigid);
         let mut tau = vec![0.0; n];
-        let (q0, qd0) = (&x[..n], &x[2 * n..3 * n]);
-        rnea(rigid, &mut ws, q0, qd0, &xdot_des[2 * n..3 * n], &mut tau);
+        let (q0, qd0) = (&*s.q, &*s.qd);
+        rnea(rigid, &mut ws, q0, qd0, StateRef::split(xdot_des, n).qd, &mut tau);
         for i in 0..n {
             tau[i] += plant.link_damping()[i] * qd0[i];
         }
         let mut theta = vec![0.0; n];
         plant.motor_angle_for(q0, &tau, &mut theta);
-        x[n..2 * n].copy_from_slice(&theta);
+        s.theta.copy_from_slice(&theta);
     }
     Ok(x)
 }
