@@ -235,7 +235,6 @@ pub const KAPPA_MAX: f64 = 1e6;
 /// period (the pole limit of [`SurfaceSpec::Scaled`] applies only when it is given); `along`
 /// are further configurations (e.g. samples of the reference) at which the coupled zero
 /// dynamics of the same C must also meet the limit and be stable.
-
 pub fn design_surface(
     spec: &SurfaceSpec,
     nominal: &FjmModel,
