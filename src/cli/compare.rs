@@ -57,6 +57,10 @@ pub struct CompareArgs {
     /// Run even when the pre-run sampled-data check refuses a controller design.
     #[arg(long)]
     pub force: bool,
+    /// The work budget of each run: the most RK4 steps it may take (overrides
+    /// `timing.max_steps`; default 1e9).
+    #[arg(long, value_name = "STEPS", value_parser = super::numbers::max_steps)]
+    pub max_steps: Option<f64>,
 }
 
 /// The metric columns of the table, `compare.csv` and `compare.json` (names of
@@ -93,7 +97,7 @@ pub fn gains_for(sc: &Scenario, name: &str, registry: &Registry) -> Option<(Cont
 /// Runs `fjm compare` with the kinds of `registry` (its controller kinds are names of
 /// `--controllers`).
 pub fn run(args: &CompareArgs, registry: &Arc<Registry>) -> Result<(), CliError> {
-    let base = load(Some(&args.scenario), registry)?;
+    let base = load(Some(&args.scenario), args.max_steps, registry)?;
     let names: Vec<&str> = args.controllers.split(',').map(str::trim).filter(|s| !s.is_empty()).collect();
     if names.is_empty() {
         return Err(CliError::input("--controllers: no controller named"));

@@ -13,10 +13,13 @@ pub mod check;
 pub mod compare;
 pub mod dynamics;
 pub mod merge;
+pub mod numbers;
 pub mod plant;
 pub mod robot;
 pub mod run;
 pub mod sweep;
+
+pub use numbers::abbreviate;
 
 /// An error that ends a command: a one-line message and an exit code.
 #[derive(Debug)]
@@ -51,7 +54,7 @@ impl std::fmt::Display for CliError {
     }
 }
 
-/// Parses a comma-separated list of numbers, naming the option in the error.
+/// Parses a comma-separated list of numbers (each under [`numbers::problem`]'s rule), naming the option in the error.
 pub fn parse_vector(option: &str, s: &str) -> Result<Vec<f64>, CliError> {
     s.split(',')
         .map(|t| t.trim())
@@ -60,7 +63,13 @@ pub fn parse_vector(option: &str, s: &str) -> Result<Vec<f64>, CliError> {
             if t.is_empty() {
                 return Err(CliError::input(format!("{option}: value {} is empty", k + 1)));
             }
-            t.parse::<f64>().map_err(|_| CliError::input(format!("{option}: `{t}` is not a number")))
+            match t.parse::<f64>() {
+                Ok(v) => match numbers::problem(v) {
+                    None => Ok(v),
+                    Some(why) => Err(CliError::input(format!("{option}: value {} (`{}`) {why}", k + 1, abbreviate(t)))),
+                },
+                Err(_) => Err(CliError::input(format!("{option}: value {} (`{}`) is not a number", k + 1, abbreviate(t)))),
+            }
         })
         .collect()
 }
@@ -131,15 +140,84 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
-    let cli = Cli::try_parse_from(args).map_err(|e| CliError { message: e.to_string(), code: if e.use_stderr() { 2 } else { 0 } })?;
+    let cli = Cli::try_parse_from(args)
+        .map_err(|e| CliError { message: one_line(&e.render().to_string()), code: if e.use_stderr() { 2 } else { 0 } })?;
     dispatch(&cli, &Arc::new(registry))
 }
 
+/// clap's error as one line: the message (without `error: `, its continuation lines joined,
+/// long words abbreviated), clap's tip if it has one, and where to read the usage. Help and
+/// version output stay as clap prints them.
+fn parse_args() -> Result<Cli, ExitCode> {
+    use clap::error::ErrorKind;
+    use clap::CommandFactory;
+    Cli::try_parse().map_err(|e| {
+        match e.kind() {
+            ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                let _ = e.print();
+                return ExitCode::from(2);
+            }
+            _ => {}
+        }
+        // The subcommand named on the command line, if it is one of ours.
+        let command = std::env::args_os().nth(1).and_then(|a| a.into_string().ok()).filter(|a| Cli::command().find_subcommand(a).is_some());
+        let help = match command {
+            Some(c) => format!("fjm {c} --help"),
+            None => "fjm --help".to_string(),
+        };
+        eprintln!("fjm: {} (usage: {help})", one_line(&e.render().to_string()));
+        ExitCode::from(2)
+    })
+}
+
+/// clap's rendered error as one line: the message and its continuation lines, then `; tip: …`;
+/// the usage block and the "For more information" line are dropped (the caller names
+/// `--help`).
+fn one_line(rendered: &str) -> String {
+    let mut message: Vec<String> = Vec::new();
+    let mut tips: Vec<String> = Vec::new();
+    for line in rendered.lines().map(str::trim) {
+        if line.starts_with("Usage:") || line.starts_with("For more information") {
+            break;
+        }
+        if line.is_empty() {
+            continue;
+        }
+        let words = || line.split_whitespace().map(abbreviate).collect::<Vec<_>>().join(" ");
+        if line.starts_with("tip:") {
+            tips.push(words());
+        } else {
+            message.push(words());
+        }
+    }
+    let mut out = message.join(" ");
+    let out_start = out.strip_prefix("error: ").map(str::to_string);
+    if let Some(rest) = out_start {
+        out = rest;
+    }
+    if out.is_empty() {
+        out = "invalid arguments".to_string();
+    }
+    for t in tips {
+        out.push_str("; ");
+        out.push_str(&t);
+    }
+    out
+}
+
 /// `fjm`'s `main` with the kinds of `registry`: parses the process's arguments (help and
-/// usage errors as clap prints them), runs the command, prints a failure as `fjm: <one
-/// line>` on stderr and returns the exit code (0 success, 1 a failed run, 2 bad input).
+/// version as clap prints them, a usage error as one line), runs the command, prints a
+/// failure as `fjm: <one line>` on stderr and returns the exit code (0 success, 1 a failed
+/// run, 2 bad input).
 pub fn main_with(registry: Registry) -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse_args() {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     match dispatch(&cli, &Arc::new(registry)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

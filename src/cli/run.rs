@@ -45,19 +45,26 @@ pub struct RunArgs {
     /// Run even when the pre-run sampled-data check refuses the controller design.
     #[arg(long)]
     pub force: bool,
+    /// The work budget: the most RK4 steps the run may take (overrides `timing.max_steps`;
+    /// default 1e9).
+    #[arg(long, value_name = "STEPS", value_parser = super::numbers::max_steps)]
+    pub max_steps: Option<f64>,
 }
 
-/// Loads a scenario file, or the embedded default; errors are bad input (exit 2). What the
+/// Loads a scenario file, or the embedded default, with `--max-steps` applied; errors are
+/// bad input (exit 2). What the
 /// robot and drive files have to say (repaired inertias, a placeholder gear ratio) is printed
 /// on stderr as `warning: …` (a robot that does not load is reported when the run builds).
-/// The kinds of `registry` (a program's own controllers and references) are known.
-pub fn load(path: Option<&Path>, registry: &Arc<Registry>) -> Result<LoadedScenario, CliError> {
+/// With `max_steps`, the scenario's work budget is raised to it (`--max-steps`); the kinds
+/// of `registry` (a program's own controllers and references) are known.
+pub fn load(path: Option<&Path>, max_steps: Option<f64>, registry: &Arc<Registry>) -> Result<LoadedScenario, CliError> {
     let loaded = match path {
-        Some(p) => LoadedScenario::from_path_in(p, Arc::clone(registry)),
+        Some(p) => LoadedScenario::from_path_in(p, max_steps, Arc::clone(registry)),
         None => LoadedScenario::from_str_in(
             DEFAULT_SCENARIO,
             "<embedded scenarios/planar2_tracking.toml>",
             Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"),
+            max_steps,
             Arc::clone(registry),
         ),
     };
@@ -188,7 +195,7 @@ pub fn default_out(name: &str) -> PathBuf {
 
 /// Runs `fjm run` with the kinds of `registry`.
 pub fn run(args: &RunArgs, registry: &Arc<Registry>) -> Result<(), CliError> {
-    let loaded = load(args.scenario.as_deref(), registry)?;
+    let loaded = load(args.scenario.as_deref(), args.max_steps, registry)?;
     let dir = args.out.clone().unwrap_or_else(|| default_out(&loaded.scenario.name));
     let opts = ExecuteOptions {
         out_dir: dir.clone(),

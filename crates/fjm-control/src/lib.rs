@@ -31,4 +31,5 @@ pub use signals::{EstimateKind, SignalLayout};
 pub use spec::{build_controller, preset_names, ControllerKind, ControllerSpec};
 pub use surface::{
     coupled_zero_dynamics, design_surface, link_rows, smooth_loop_report, SmoothLoopReport, SurfaceDesign, SurfaceSpec, DEFAULT_POLE_LIMIT,
+    KAPPA_MAX,
 };

@@ -47,7 +47,7 @@ pub use sections::{
     InitialSpec, MetricsSpec, MimicSetting, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Timing,
     MAX_PLANT_STEPS,
 };
-pub use validate::MAX_MAGNITUDE;
+pub use validate::{number_problem, MAX_MAGNITUDE};
 
 use crate::collision::CollisionSpec;
 use crate::controllers::ControllerTables;
@@ -103,15 +103,28 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] naming the key, with its line and column.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-        Self::from_toml_str_in(text, origin, &Registry::new())
+        Self::from_toml_str_with(text, origin, None)
     }
 
-    /// [`Scenario::from_toml_str`] with the kinds of `registry` ([`Scenario::validate_in`]).
+    /// [`Scenario::from_toml_str`] with the work budget `timing.max_steps` set to `max_steps`
+    /// when given (`--max-steps`), before the scenario is validated: a scenario over the
+    /// default budget loads when the caller raises it.
     ///
     /// # Errors
     /// [`ScenarioError`] naming the key, with its line and column.
-    pub fn from_toml_str_in(text: &str, origin: &str, registry: &Registry) -> Result<Scenario, ScenarioError> {
-        let sc: Scenario = fjm_toml::from_str(text).map_err(|e| ScenarioError::from_toml(e, origin))?;
+    pub fn from_toml_str_with(text: &str, origin: &str, max_steps: Option<f64>) -> Result<Scenario, ScenarioError> {
+        Self::from_toml_str_in(text, origin, max_steps, &Registry::new())
+    }
+
+    /// [`Scenario::from_toml_str_with`] with the kinds of `registry` ([`Scenario::validate_in`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the key, with its line and column.
+    pub fn from_toml_str_in(text: &str, origin: &str, max_steps: Option<f64>, registry: &Registry) -> Result<Scenario, ScenarioError> {
+        let mut sc: Scenario = fjm_toml::from_str(text).map_err(|e| ScenarioError::from_toml(e, origin))?;
+        if max_steps.is_some() {
+            sc.timing.max_steps = max_steps;
+        }
         let keys = fjm_toml::KeyIndex::new(text);
         validate::check_numbers(&keys).and_then(|()| sc.validate_in(registry)).map_err(|mut e| {
             e.set_context(origin, Some(&keys));
@@ -137,7 +150,7 @@ impl Scenario {
         // Through text, so that errors find their key; the lines would be those of the
         // generated text, so they are dropped.
         let text = toml::to_string(&table).map_err(|e| invalid("", format!("cannot write the scenario as TOML: {e}")))?;
-        Scenario::from_toml_str_in(&text, origin, registry).map_err(ScenarioError::without_location)
+        Scenario::from_toml_str_in(&text, origin, None, registry).map_err(ScenarioError::without_location)
     }
 
     /// The scenario as a TOML table (for sweeps).
