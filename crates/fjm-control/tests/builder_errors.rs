@@ -121,5 +121,11 @@ fn specs_deserialize_strictly() {
     assert!(matches!(ok, ControllerSpec::Rafsmc(RafsmcConfig { k, switching: Switching::Sign, .. }) if k == 3.0));
     let err = toml::from_str::<ControllerSpec>("kind = \"rafsmc\"\nkapa = 3.0\n").unwrap_err().to_string();
     assert!(err.contains("kapa"), "{err}");
-    assert!(toml::from_str::<ControllerSpec>("kind = \"lqr\"\n").is_err());
+    // Another kind is kept for a registry (fjm_sim::Registry) and refused when built here.
+    let other: ControllerSpec = toml::from_str("kind = \"lqr\"\nq = 1.0\n").unwrap();
+    assert!(matches!(&other, ControllerSpec::Custom(c) if c.kind == "lqr" && c.table["q"].as_float() == Some(1.0)), "{other:?}");
+    let n = nominal();
+    let e = fjm_control::build_controller(&other, &n, &[0.0, 0.0], Some(1e-4), &[]).err().expect("an unknown kind is not built");
+    assert!(matches!(&e, ControlError::UnknownController { name } if name == "lqr"), "{e}");
+    assert!(e.to_string().contains("rafsmc, rafsmc_paper, bl_smc, pd, composite"), "{e}");
 }
