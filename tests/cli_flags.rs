@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use fjm_testkit::cli::{assert_bad_input, fjm, stderr};
+use fjm_testkit::cli::{arg, assert_bad_input, fjm, scratch, stderr};
 
 const SUBCOMMANDS: [&str; 9] = ["check", "dynamics", "plant", "analyze", "bench", "run", "compare", "sweep", "merge"];
 
@@ -288,4 +288,21 @@ fn max_steps_overrides_the_scenario_budget() {
     // The sweep applies it to every point.
     let o = fjm(&["sweep", &scenario, "--param", "controller.mu=0.5,0.8", "--max-steps", "100", "--out", "/dev/null/x"]);
     assert_bad_input(&o, &["work budget of 1.000e2"]);
+    // A 1 s run at 10 kHz takes 10 000 RK4 steps; the file's own budget of 100 refuses it, the
+    // flag overrides the file both ways.
+    let dir = scratch("max-steps");
+    let text = std::fs::read_to_string(&scenario)
+        .unwrap()
+        .replace("\"../robots", &format!("\"{}/robots", env!("CARGO_MANIFEST_DIR")))
+        .replace("duration = 10.0", "duration = 1.0\nmax_steps = 100");
+    let file = dir.join("s.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = arg(&dir.join("out"));
+    assert_bad_input(&fjm(&["run", &arg(&file), "--out", &out]), &["work budget of 1.000e2"]);
+    assert_bad_input(&fjm(&["run", &arg(&file), "--out", &out, "--max-steps", "9999"]), &["1.000e4 RK4 steps", "work budget of 9.999e3"]);
+    let o = fjm(&["run", &arg(&file), "--out", &out, "--max-steps", "10000", "--no-plots", "--no-report", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let summary = std::fs::read_to_string(dir.join("out/summary.json")).unwrap();
+    assert!(summary.contains("\"status\": \"ok\""), "{summary}");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -129,3 +129,59 @@ fn an_out_that_is_a_file_is_refused_before_any_work() {
     assert_eq!(std::fs::read_to_string(dir.join("res")).unwrap(), "x");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A sweep of 60 runs of 10 s each (about 0.5 s of work each here): SIGINT after 3 s stops
+/// it with exit 130; the rows finished by then are kept (status `ok`, metrics over the whole
+/// run), the runs in progress are `interrupted` rows, no run starts afterwards, the summary
+/// and the manifest say `interrupted`, `fjm merge` refuses the shard, no temporary file stays.
+#[test]
+fn sigint_stops_a_sweep_and_keeps_the_finished_rows() {
+    let dir = scratch("sweep");
+    let sc = scenario(&dir);
+    let text =
+        std::fs::read_to_string(&sc).unwrap().replace("duration = 100.0", "duration = 10.0").replace("plots = true", "plots = false");
+    std::fs::write(&sc, text).unwrap();
+    let mus: Vec<String> = (0..60).map(|i| format!("{:.3}", 0.5 + 0.005 * f64::from(i))).collect();
+    let param = format!("controller.mu={}", mus.join(","));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fjm"))
+        .args(["sweep", sc.to_str().unwrap(), "--param", &param, "--out", "res", "--quiet"])
+        .current_dir(&dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn fjm");
+    std::thread::sleep(Duration::from_secs(3));
+    assert!(child.try_wait().unwrap().is_none(), "the sweep ended before the signal: make its runs longer");
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    let signalled = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    assert!(signalled.elapsed() < Duration::from_secs(20), "the sweep took {:?} to stop", signalled.elapsed());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "stderr: {err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("interrupted after") && err.contains("of 60 runs"), "{err}");
+    let csv = std::fs::read_to_string(dir.join("res/sweep.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (status, samples) = (col("status"), col("samples"));
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let ok: Vec<&Vec<&str>> = rows.iter().filter(|r| r[status] == "ok").collect();
+    let stopped: Vec<&Vec<&str>> = rows.iter().filter(|r| r[status] == "interrupted").collect();
+    assert_eq!(ok.len() + stopped.len(), rows.len(), "only ok and interrupted rows: {csv}");
+    assert!(!ok.is_empty() && rows.len() < 60, "{} rows, {} ok", rows.len(), ok.len());
+    assert!(stopped.len() <= 2, "at most one run per worker thread (2 cores) is in progress: {}", stopped.len());
+    // A finished row has all 20 001 samples, an interrupted one fewer.
+    assert!(ok.iter().all(|r| r[samples] == "20001"), "{csv}");
+    assert!(stopped.iter().all(|r| r[samples].parse::<u64>().unwrap() < 20001), "{csv}");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("res/sweep_summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "interrupted");
+    assert_eq!(summary["runs"].as_u64().unwrap() as usize, rows.len());
+    let manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("res/sweep.manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["interrupted"], true);
+    let merged = Command::new(env!("CARGO_BIN_EXE_fjm")).args(["merge", "res", "--out", "merged.csv"]).current_dir(&dir).output().unwrap();
+    let merr = String::from_utf8_lossy(&merged.stderr);
+    assert_eq!(merged.status.code(), Some(2), "{merr}");
+    assert!(merr.contains("interrupted sweep") && merr.lines().count() == 1, "{merr}");
+    assert_eq!(temporaries(&dir), Vec::<PathBuf>::new(), "temporary files left");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -115,3 +115,49 @@ fn a_repeated_param_and_an_out_that_is_a_file_are_refused_before_any_run() {
     assert!(start.elapsed().as_secs() < 30, "refused before the 1000 s run");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A run that panics inside a sweep (made to, in debug builds, by `FJM_TEST_PANIC_IN_RUN`) is
+/// a `failed` row with the panic's message: the process does not abort, prints no panic, the
+/// other runs complete with their metrics, the sweep exits 1 with one line, and the shards of
+/// such a sweep still merge.
+#[test]
+fn a_panicking_run_is_a_failed_row_and_the_sweep_completes() {
+    let dir = scratch("sweep-panic");
+    let sc = scenario(&dir, "s.toml", "0.2");
+    for (shard, out) in [("0/1", "whole"), ("0/2", "a"), ("1/2", "b")] {
+        let o = std::process::Command::new(fjm_testkit::cli::bin())
+            .args(["sweep", sc.to_str().unwrap(), "--param", "controller.mu=0.5,0.6,0.7,0.8", "--shard", shard, "--out", out, "--quiet"])
+            .current_dir(&dir)
+            .env("FJM_TEST_PANIC_IN_RUN", "2")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        let has_run_2 = shard != "1/2";
+        assert_eq!(o.status.code(), Some(if has_run_2 { 1 } else { 0 }), "{shard}: {err}");
+        assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err}");
+        if has_run_2 {
+            assert_eq!(err.lines().count(), 1, "{err}");
+            assert!(err.contains("1 runs could not be built or failed"), "{err}");
+        }
+    }
+    let csv = std::fs::read_to_string(dir.join("whole/sweep.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    for r in &rows {
+        if r[0] == "2" {
+            assert_eq!(r[2], "failed", "{csv}");
+            assert!(r[3].contains("internal error") && r[3].contains("panics on purpose"), "{csv}");
+        } else {
+            assert_eq!(r[2], "ok", "{csv}");
+            assert!(r[4].parse::<f64>().is_ok_and(f64::is_finite), "metrics of the other runs: {csv}");
+        }
+    }
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("whole/sweep_summary.json")).unwrap()).unwrap();
+    assert_eq!((summary["ok"].as_u64(), summary["failed"].as_u64()), (Some(3), Some(1)));
+    // The shards merge into the same table.
+    let o = fjm_in(&dir, &["merge", "a", "b", "--out", "merged.csv", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let strip = |t: &str| t.lines().map(|l| l.split(',').take(4).collect::<Vec<_>>().join(",")).collect::<Vec<_>>();
+    assert_eq!(strip(&std::fs::read_to_string(dir.join("merged.csv")).unwrap()), strip(&csv));
+    std::fs::remove_dir_all(&dir).ok();
+}

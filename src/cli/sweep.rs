@@ -9,16 +9,19 @@
 //! says which sweep it belongs to. Exit 0 when every row was produced (diverged runs are
 //! data), 2 for bad input (nothing runs: bad or repeated `--param`, a point the pre-run check
 //! refuses, an `--out` that cannot be written), 1 if some run could not be built or failed
-//! (its row says why; the other runs complete).
+//! (its row says why; the other runs complete), 130 when SIGINT or SIGTERM stops it: no run
+//! starts after the signal, the runs in progress stop at their next sample (status
+//! `interrupted`), the rows so far are written, `sweep_summary.json` says `"status":
+//! "interrupted"` and the manifest `"interrupted": true` (`fjm merge` refuses such a shard).
 
 use std::path::PathBuf;
 
 use clap::Args;
 use fjm_sim::output::{atomic_write, check_out_dir, write_json};
-use fjm_sim::sweep::{header, run_points, summarize, to_csv, Manifest};
+use fjm_sim::sweep::{header, run_points_until, summarize, to_csv, Manifest};
 use fjm_sim::{Shard, SweepError, SweepMode, SweepParam, SweepPlan};
 
-use super::run::load;
+use super::run::{load, stop_flag, INTERRUPTED};
 use super::CliError;
 /// Arguments of `fjm sweep`.
 #[derive(Args, Debug, Clone)]
@@ -85,13 +88,16 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     check_out_dir(&dir).map_err(|e| CliError::input(format!("--out {e}")))?;
     // Fail early on the robot files (once, not per run).
     base.nominal_model().map_err(|e| CliError::input(e.to_string()))?;
-    let rows = run_points(&base, &plan.params, &points, args.quiet, args.force).map_err(sweep_error)?;
+    let stop = stop_flag();
+    let rows = run_points_until(&base, &plan.params, &points, args.quiet, args.force, stop.as_deref()).map_err(sweep_error)?;
+    let interrupted = stop.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed));
     let head = header(&plan.params);
     let suffix = shard.suffix();
     let csv_name = format!("sweep{suffix}.csv");
     let csv_path = dir.join(&csv_name);
     let manifest_path = Manifest::path_for(&csv_path);
-    let manifest = Manifest::new(&base.scenario, &plan, shard, rows.len(), &csv_name).map_err(sweep_error)?;
+    let mut manifest = Manifest::new(&base.scenario, &plan, shard, rows.len(), &csv_name).map_err(sweep_error)?;
+    manifest.interrupted = interrupted;
     let io = |e: std::io::Error| CliError::failed(format!("cannot write results: {e}"));
     // The manifest goes last: a CSV without its manifest (a write that did not finish) is
     // refused by `fjm merge`, never taken for another sweep's.
@@ -100,10 +106,26 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         _ => {}
     }
     atomic_write(&csv_path, to_csv(&head, &rows).as_bytes()).map_err(io)?;
-    let summary = summarize(&head, &rows);
+    let mut summary = summarize(&head, &rows);
+    if interrupted {
+        summary.status = "interrupted".to_string();
+    }
     write_json(&dir.join(format!("sweep_summary{suffix}.json")), &summary).map_err(io)?;
     write_json(&manifest_path, &manifest).map_err(io)?;
     let bad = summary.invalid + summary.failed;
+    if interrupted {
+        return Err(CliError {
+            message: format!(
+                "{}: interrupted after {} of {} runs ({} stopped while running); the rows so far in {}",
+                base.scenario.name,
+                summary.runs - summary.interrupted,
+                points.len(),
+                summary.interrupted,
+                csv_path.display()
+            ),
+            code: INTERRUPTED,
+        });
+    }
     if !args.quiet || bad > 0 {
         println!(
             "{}: {} runs ({} ok, {} diverged, {} invalid, {} failed) → {}",

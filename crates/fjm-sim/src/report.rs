@@ -180,11 +180,23 @@ pub fn evaluate(loaded: &LoadedScenario) -> Result<(Record, Metrics, Option<Dive
 /// # Errors
 /// [`ScenarioError`] when it cannot be built.
 pub fn evaluate_metrics(loaded: &LoadedScenario) -> Result<(Metrics, Option<Divergence>), ScenarioError> {
+    evaluate_metrics_until(loaded, None).map(|(m, d, _)| (m, d))
+}
+
+/// [`evaluate_metrics`] that stops at the next sample once `stop` is set (a sweep's SIGINT);
+/// the third value says it did (the metrics are those up to then).
+///
+/// # Errors
+/// [`ScenarioError`] when it cannot be built.
+pub fn evaluate_metrics_until(
+    loaded: &LoadedScenario,
+    stop: Option<&AtomicBool>,
+) -> Result<(Metrics, Option<Divergence>, bool), ScenarioError> {
     let mut sim = loaded.build()?;
     let mut monitor = loaded.collision_monitor()?;
     let mut acc = MetricsAccumulator::new(&sim.layout(), &metrics_options(&loaded.scenario), None);
-    let outcome = sim.run_into(monitor.as_mut(), &mut acc, None);
-    Ok((acc.metrics(), outcome.divergence))
+    let outcome = sim.run_into(monitor.as_mut(), &mut acc, stop);
+    Ok((acc.metrics(), outcome.divergence, outcome.interrupted))
 }
 
 /// What [`evaluate_with_collision`] returns.

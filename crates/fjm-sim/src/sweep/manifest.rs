@@ -65,6 +65,10 @@ pub struct Manifest {
     pub rows: usize,
     /// The CSV's file name.
     pub csv: String,
+    /// SIGINT/SIGTERM stopped the sweep: the CSV holds the rows finished (or `interrupted`)
+    /// by then, and `fjm merge` refuses it. Absent when false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
 }
 
 /// A hash of a scenario as it reads (`fnv1a64:` and 16 hex digits of its canonical TOML): the
@@ -111,6 +115,7 @@ impl Manifest {
             shard: ManifestShard { index: shard.index, count: shard.count },
             rows,
             csv: csv.to_string(),
+            interrupted: false,
         })
     }
 

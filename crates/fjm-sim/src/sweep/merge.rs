@@ -54,6 +54,9 @@ pub struct Merged {
 
 /// The rows of one shard file, checked against its manifest.
 fn read_rows(f: &Path, m: &Manifest, head: &[String]) -> Result<Vec<SweepRow>, SweepError> {
+    if m.interrupted {
+        return Err(SweepError::InterruptedShard { path: f.to_path_buf() });
+    }
     let malformed = |line: Option<usize>, message: String| SweepError::Malformed { path: f.to_path_buf(), line, message };
     let text = std::fs::read_to_string(f).map_err(|e| SweepError::Io { path: f.to_path_buf(), message: e.to_string() })?;
     let recs = parse_csv(&text).map_err(|e| malformed(None, e))?;

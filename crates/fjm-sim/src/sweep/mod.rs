@@ -43,7 +43,7 @@ pub use manifest::{scenario_hash, Manifest, ManifestParam, ManifestShard, MANIFE
 pub use merge::{merge, merge_inputs, Merged};
 pub use path::{apply, set_path};
 pub use plan::{ParamValues, Shard, SweepMode, SweepParam, SweepPlan, SweepPoint, MAX_POINTS};
-pub use run::{run_points, Status};
+pub use run::{run_points, run_points_until, Status};
 pub use summary::{summarize, Best, ColumnStats, SweepSummary};
 
 use crate::scenario::ScenarioError;
@@ -169,6 +169,12 @@ pub enum SweepError {
         missing: Vec<usize>,
         /// Shard count.
         count: usize,
+    },
+    /// A shard whose sweep was interrupted (SIGINT/SIGTERM): its rows are incomplete.
+    #[error("`{}` is from an interrupted sweep (its manifest says so): run that shard again", .path.display())]
+    InterruptedShard {
+        /// The shard.
+        path: PathBuf,
     },
     /// A shard with fewer or more rows than its runs (e.g. header only).
     #[error("`{}` has {rows} rows, its shard has {expected} runs{}", .path.display(), if *.rows == 0 { " (header only)" } else { "" })]

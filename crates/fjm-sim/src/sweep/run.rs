@@ -4,6 +4,7 @@
 use std::any::Any;
 use std::cell::Cell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Once;
 
 use rayon::prelude::*;
@@ -13,7 +14,7 @@ use super::path::apply;
 use super::plan::{SweepParam, SweepPoint};
 use super::SweepError;
 use crate::precheck::Precheck;
-use crate::report::evaluate_metrics;
+use crate::report::evaluate_metrics_until;
 use crate::scenario::LoadedScenario;
 
 /// The `status` of a sweep row.
@@ -27,6 +28,9 @@ pub enum Status {
     Invalid,
     /// It stopped on an internal error (a panic, caught; the message is in `error`).
     Failed,
+    /// It was running when the sweep was interrupted (SIGINT/SIGTERM): its metrics are those
+    /// up to then.
+    Interrupted,
 }
 
 impl Status {
@@ -37,6 +41,7 @@ impl Status {
             Status::Diverged => "diverged",
             Status::Invalid => "invalid",
             Status::Failed => "failed",
+            Status::Interrupted => "interrupted",
         }
     }
 }
@@ -90,10 +95,26 @@ fn row(p: &SweepPoint, status: Status, error: String, metrics: Option<Vec<String
     SweepRow { index: p.index, fields }
 }
 
-fn run_one(p: &SweepPoint, sc: &LoadedScenario) -> SweepRow {
-    match isolated(|| evaluate_metrics(sc)) {
-        Ok(Ok((m, div))) => {
-            let status = if div.is_some() { Status::Diverged } else { Status::Ok };
+/// Debug builds only: `FJM_TEST_PANIC_IN_RUN=<index>` makes that run panic inside its
+/// isolation, so the end-to-end test of a panicking run inside `fjm sweep` has one (every
+/// known panic on bad input is fixed by validation).
+fn test_panic(index: usize) {
+    if cfg!(debug_assertions) && std::env::var("FJM_TEST_PANIC_IN_RUN").ok().and_then(|v| v.parse::<usize>().ok()) == Some(index) {
+        panic!("FJM_TEST_PANIC_IN_RUN: run {index} panics on purpose");
+    }
+}
+
+fn run_one(p: &SweepPoint, sc: &LoadedScenario, stop: Option<&AtomicBool>) -> SweepRow {
+    match isolated(|| {
+        test_panic(p.index);
+        evaluate_metrics_until(sc, stop)
+    }) {
+        Ok(Ok((m, div, interrupted))) => {
+            let status = match (&div, interrupted) {
+                (Some(_), _) => Status::Diverged,
+                (None, true) => Status::Interrupted,
+                (None, false) => Status::Ok,
+            };
             let fields = metric_fields(&m, div.as_ref().map(|d| d.time())).collect();
             row(p, status, div.map(|d| d.to_string()).unwrap_or_default(), Some(fields))
         }
@@ -116,6 +137,23 @@ pub fn run_points(
     points: &[SweepPoint],
     quiet: bool,
     force: bool,
+) -> Result<Vec<SweepRow>, SweepError> {
+    run_points_until(base, params, points, quiet, force, None)
+}
+
+/// [`run_points`] that stops once `stop` is set (by a SIGINT/SIGTERM handler): points not
+/// started by then get no row, the runs in progress stop at their next sample and get status
+/// `interrupted` (metrics up to then), the finished rows are kept, in index order.
+///
+/// # Errors
+/// As [`run_points`].
+pub fn run_points_until(
+    base: &LoadedScenario,
+    params: &[SweepParam],
+    points: &[SweepPoint],
+    quiet: bool,
+    force: bool,
+    stop: Option<&AtomicBool>,
 ) -> Result<Vec<SweepRow>, SweepError> {
     let scenarios: Vec<LoadedScenario> = points.iter().map(|p| apply(base, params, p)).collect::<Result<_, _>>()?;
     // The pre-run check of every point before any runs (crate::precheck); a check that panics
@@ -141,13 +179,16 @@ pub fn run_points(
         .par_iter()
         .zip(scenarios.par_iter())
         .zip(failed.par_iter())
-        .map(|((p, sc), failed)| {
+        .filter_map(|((p, sc), failed)| {
+            if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                return None;
+            }
             let r = match failed {
                 Some(msg) => row(p, Status::Failed, msg.clone(), None),
-                None => run_one(p, sc),
+                None => run_one(p, sc, stop),
             };
             bar.inc(1);
-            r
+            Some(r)
         })
         .collect();
     bar.finish_and_clear();

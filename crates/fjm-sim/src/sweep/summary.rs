@@ -48,6 +48,12 @@ pub struct SweepSummary {
     pub invalid: usize,
     /// Rows with status `failed` (the run stopped on an internal error).
     pub failed: usize,
+    /// Rows with status `interrupted` (running when the sweep was interrupted).
+    pub interrupted: usize,
+    /// `"ok"`, or `"interrupted"` when SIGINT/SIGTERM stopped the sweep (the rows are those
+    /// finished or running by then; [`summarize`] writes `"ok"`, the caller that stopped
+    /// says otherwise).
+    pub status: String,
     /// The parameter columns.
     pub params: Vec<String>,
     /// Statistics per metric column.
@@ -98,6 +104,8 @@ pub fn summarize(header: &[String], rows: &[SweepRow]) -> SweepSummary {
         diverged: count(Status::Diverged),
         invalid: count(Status::Invalid),
         failed: count(Status::Failed),
+        interrupted: count(Status::Interrupted),
+        status: "ok".to_string(),
         params,
         metrics,
         best,
