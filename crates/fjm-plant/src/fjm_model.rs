@@ -23,7 +23,7 @@
 //! of Φ. The rotor inertia never enters `D(q)`.
 
 use fjm_dynamics::{aba, gravity, kinetic_energy, potential_energy, Model, Workspace};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, RealField};
 
 use crate::disturbance::{DisturbanceInputs, EvalContext};
 use crate::drives::Drive;
@@ -84,8 +84,31 @@ impl PlantWorkspace {
 }
 
 #[inline(always)]
-fn check_len(name: &str, x: &[f64], expected: usize) {
+fn check_len<T>(name: &str, x: &[T], expected: usize) {
     assert_eq!(x.len(), expected, "{name}: expected {expected}, got {}", x.len());
+}
+
+/// `clamp(u, −l, l)` that keeps a NaN input NaN (as `f64::clamp`).
+#[inline(always)]
+fn clamp<T: RealField + Copy>(u: T, l: T) -> T {
+    if u < -l {
+        -l
+    } else if u > l {
+        l
+    } else {
+        u
+    }
+}
+
+/// The input term of the right-hand side.
+#[derive(Clone, Copy, Debug)]
+pub enum Input<'a, T = f64> {
+    /// No input (`U = 0`; the drift).
+    None,
+    /// `U` as given (linearization).
+    Raw(&'a [T]),
+    /// `sat(U)`, `|U_i| ≤ input_limit_i` (simulation).
+    Saturated(&'a [T]),
 }
 
 impl FjmModel {
@@ -200,7 +223,7 @@ impl FjmModel {
     /// # Panics
     /// If `x` or `out` is not 4n long, or the workspace belongs to another model size.
     pub fn drift(&self, ws: &mut PlantWorkspace, x: &[f64], out: &mut [f64]) {
-        self.rhs(ws, 0.0, x, None, &DisturbanceInputs::NONE, false, out);
+        self.rhs(ws, 0.0, x, Input::None, &DisturbanceInputs::NONE, out);
     }
 
     /// The full right-hand side `ẋ = A x + B sat(U) + H(x, t) + Φ(x)` (7) with the
@@ -214,64 +237,91 @@ impl FjmModel {
     /// as zero for the missing joints; validate once with
     /// [`Disturbances::check`](crate::Disturbances::check).)
     pub fn derivatives(&self, ws: &mut PlantWorkspace, t: f64, x: &[f64], u: &[f64], dist: &DisturbanceInputs<'_>, xdot: &mut [f64]) {
-        self.rhs(ws, t, x, Some(u), dist, true, xdot);
+        self.rhs(ws, t, x, Input::Saturated(u), dist, xdot);
     }
 
     /// As [`FjmModel::derivatives`] without saturation (for linearization).
     pub(crate) fn derivatives_unsaturated(&self, ws: &mut PlantWorkspace, x: &[f64], u: &[f64], xdot: &mut [f64]) {
-        self.rhs(ws, 0.0, x, Some(u), &DisturbanceInputs::NONE, false, xdot);
+        self.rhs(ws, 0.0, x, Input::Raw(u), &DisturbanceInputs::NONE, xdot);
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// The f64 right-hand side: evaluates the disturbance channels (f64 only), then the one
+    /// scalar-generic kernel [`FjmModel::rhs_generic`].
     #[inline]
-    fn rhs(
-        &self,
-        ws: &mut PlantWorkspace,
-        t: f64,
-        x: &[f64],
-        u: Option<&[f64]>,
-        dist: &DisturbanceInputs<'_>,
-        saturate: bool,
-        xdot: &mut [f64],
-    ) {
+    fn rhs(&self, ws: &mut PlantWorkspace, t: f64, x: &[f64], input: Input<'_, f64>, dist: &DisturbanceInputs<'_>, xdot: &mut [f64]) {
         ws.check(self);
         let n = self.n();
         check_len("x", x, 4 * n);
+        let disturbances = dist.disturbances.filter(|d| !d.is_none());
+        let h = if let Some(d) = disturbances {
+            let ctx = EvalContext::new(t, x, dist.x_hat, &self.r);
+            // H link block = D⁻¹(d_s − Δf), motor block = J⁻¹(F_a f_a + d_m)
+            d.link_side(&ctx, &mut ws.link_h);
+            d.motor_side(&ctx, &mut ws.motor_h);
+            Some((&ws.link_h[..], &ws.motor_h[..]))
+        } else {
+            None
+        };
+        self.rhs_generic(&self.rigid, &mut ws.rigid, &mut ws.tau, x, input, h, xdot);
+    }
+
+    /// Eqs. (6) for any scalar `T` (f64 for simulation, dual numbers for exact Jacobians):
+    /// the one implementation of the plant's right-hand side. `rigid` is this model's rigid
+    /// part cast to `T` (`self.rigid()` itself for f64), `rws` its workspace, `tau` (n) a
+    /// buffer for the ABA torque, `h` the evaluated disturbance torques `(d_s − Δf, F_a f_a + d_m)`
+    /// (n each; f64). Does not allocate.
+    ///
+    /// # Panics
+    /// If `x`, `xdot` are not 4n long, `tau` or the input not n long.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn rhs_generic<T: RealField + Copy>(
+        &self,
+        rigid: &Model<T>,
+        rws: &mut Workspace<T>,
+        tau: &mut [T],
+        x: &[T],
+        input: Input<'_, T>,
+        h: Option<(&[f64], &[f64])>,
+        xdot: &mut [T],
+    ) {
+        let n = self.n();
+        check_len("x", x, 4 * n);
         check_len("xdot", xdot, 4 * n);
+        check_len("tau", tau, n);
+        let c = |v: f64| -> T { nalgebra::convert(v) };
+        let (u, saturate) = match input {
+            Input::None => (None, false),
+            Input::Raw(u) => (Some(u), false),
+            Input::Saturated(u) => (Some(u), true),
+        };
         if let Some(u) = u {
             check_len("u", u, n);
         }
         let StateRef { q, theta, qd, thetad } = StateRef::split(x, n);
-        // τ = Ks (r θm − q) − b_l q̇
+        // τ = Ks (r θm − q) − b_l q̇ (+ d_s − Δf)
         for i in 0..n {
-            ws.tau[i] = self.ks[i] * (self.r[i] * theta[i] - q[i]) - self.bl[i] * qd[i];
-        }
-        let disturbances = dist.disturbances.filter(|d| !d.is_none());
-        if let Some(d) = disturbances {
-            let ctx = EvalContext::new(t, x, dist.x_hat, &self.r);
-            // τ += d_s − Δf  (H link block = D⁻¹(d_s − Δf))
-            d.link_side(&ctx, &mut ws.link_h);
-            d.motor_side(&ctx, &mut ws.motor_h);
-            for i in 0..n {
-                ws.tau[i] += ws.link_h[i];
+            tau[i] = c(self.ks[i]) * (c(self.r[i]) * theta[i] - q[i]) - c(self.bl[i]) * qd[i];
+            if let Some((link_h, _)) = h {
+                tau[i] += c(link_h[i]);
             }
         }
         let xd = StateMut::split(xdot, n);
         xd.q.copy_from_slice(qd);
         xd.theta.copy_from_slice(thetad);
         // q̈ = D⁻¹(τ − C q̇ − g)
-        aba(&self.rigid, &mut ws.rigid, q, qd, &ws.tau, xd.qd);
+        aba(rigid, rws, q, qd, tau, xd.qd);
         for i in 0..n {
             // J θ̈m = k_u U + F_a f_a + d_m − (B + b_emf) θ̇m − r Ks (r θm − q)
-            let mut torque = -self.bm[i] * thetad[i] - self.r[i] * self.ks[i] * (self.r[i] * theta[i] - q[i]);
+            let mut torque = -c(self.bm[i]) * thetad[i] - c(self.r[i] * self.ks[i]) * (c(self.r[i]) * theta[i] - q[i]);
             if let Some(u) = u {
-                let ui = if saturate { u[i].clamp(-self.limit[i], self.limit[i]) } else { u[i] };
-                torque += self.ku[i] * ui;
+                let ui = if saturate { clamp(u[i], c(self.limit[i])) } else { u[i] };
+                torque += c(self.ku[i]) * ui;
             }
-            if disturbances.is_some() {
-                torque += ws.motor_h[i];
+            if let Some((_, motor_h)) = h {
+                torque += c(motor_h[i]);
             }
-            xd.thetad[i] = torque / self.j[i];
+            xd.thetad[i] = torque / c(self.j[i]);
         }
     }
 

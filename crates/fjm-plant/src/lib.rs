@@ -73,7 +73,7 @@ pub use drive_file::{
 };
 pub use drives::{Drive, DriveKind, Electrics, InputKind};
 pub use error::PlantError;
-pub use fjm_model::{FjmModel, PlantWorkspace};
+pub use fjm_model::{FjmModel, Input, PlantWorkspace};
 pub use integrate::{
     simulate_open_loop, simulate_open_loop_with, AdaptiveOptions, AdaptiveStats, Diverged, DormandPrince, IntegrationError, Rk4, Trajectory,
 };

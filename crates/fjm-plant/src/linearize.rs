@@ -16,11 +16,11 @@
 //! stability bound with a 2× margin; for accuracy on the fastest mode a smaller step may be
 //! wanted.
 
-use fjm_dynamics::{aba, Model, Workspace};
-use nalgebra::{DMatrix, RealField};
+use fjm_dynamics::{Model, Workspace};
+use nalgebra::DMatrix;
 use num_dual::Dual64;
 
-use crate::fjm_model::{FjmModel, PlantWorkspace};
+use crate::fjm_model::{FjmModel, Input, PlantWorkspace};
 
 /// A linearization `δẋ = A δx + B δU` at `(x, U)`.
 #[derive(Clone, Debug, PartialEq)]
@@ -140,7 +140,7 @@ pub fn linearize_exact(model: &FjmModel, x: &[f64], u: &[f64]) -> Linearization 
         } else {
             ud[j - nx].eps = 1.0;
         }
-        rhs_generic(model, &rigid, &mut ws, &xd, &ud, &mut tau, &mut out);
+        model.rhs_generic(&rigid, &mut ws, &mut tau, &xd, Input::Raw(&ud), None, &mut out);
         for i in 0..nx {
             if j < nx {
                 a[(i, j)] = out[i].eps;
@@ -156,29 +156,6 @@ pub fn linearize_exact(model: &FjmModel, x: &[f64], u: &[f64]) -> Linearization 
         }
     }
     Linearization { x: x.to_vec(), u: u.to_vec(), f, a, b }
-}
-
-/// The nominal unsaturated right-hand side for any scalar (same equations as
-/// [`FjmModel::derivatives`] without disturbances).
-fn rhs_generic<T: RealField + Copy>(m: &FjmModel, rigid: &Model<T>, ws: &mut Workspace<T>, x: &[T], u: &[T], tau: &mut [T], out: &mut [T]) {
-    let n = m.n();
-    let c = |v: f64| -> T { nalgebra::convert(v) };
-    let (q, theta, qd, thetad) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n], &x[3 * n..]);
-    let (r, ks, bl, bm, ku, j) =
-        (m.reduction(), m.stiffness(), m.link_damping(), m.motor_damping(), m.input_gain_per_joint(), m.rotor_inertia());
-    for i in 0..n {
-        // τ = Ks (r θm − q) − b_l q̇
-        tau[i] = c(ks[i]) * (c(r[i]) * theta[i] - q[i]) - c(bl[i]) * qd[i];
-    }
-    let (head, qdd_motor) = out.split_at_mut(2 * n);
-    head[..n].copy_from_slice(qd);
-    head[n..].copy_from_slice(thetad);
-    let (qdd, thdd) = qdd_motor.split_at_mut(n);
-    aba(rigid, ws, q, qd, tau, qdd);
-    for i in 0..n {
-        // J θ̈m = k_u U − (B + b_emf) θ̇m − r Ks (r θm − q)
-        thdd[i] = (c(ku[i]) * u[i] - c(bm[i]) * thetad[i] - c(r[i] * ks[i]) * (c(r[i]) * theta[i] - q[i])) / c(j[i]);
-    }
 }
 
 /// An eigenvalue `re + i·im`.
@@ -346,21 +323,12 @@ fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
     b
 }
 
-/// Eigenvalues of `a` with faer, modes and the RK4 step rule of the module docs.
+/// Eigenvalues of `a` ([`eigenvalues`]: balanced, faer), modes and the RK4 step rule of the module docs.
 ///
 /// # Errors
 /// [`LinearizeError`] for a non-square or non-finite matrix or a failed iteration.
 pub fn modal_analysis(a: &DMatrix<f64>) -> Result<ModalAnalysis, LinearizeError> {
-    let (rows, cols) = a.shape();
-    if rows != cols {
-        return Err(LinearizeError::NotSquare { rows, cols });
-    }
-    if let Some(k) = a.iter().position(|v| !v.is_finite()) {
-        return Err(LinearizeError::NonFinite { row: k % rows, col: k / rows });
-    }
-    let m = faer::Mat::<f64>::from_fn(rows, cols, |i, j| a[(i, j)]);
-    let ev = m.eigenvalues().map_err(|e| LinearizeError::Eigen { message: format!("{e:?}") })?;
-    let mut eigenvalues: Vec<Eigenvalue> = ev.iter().map(|c| Eigenvalue { re: c.re, im: c.im }).collect();
+    let mut eigenvalues: Vec<Eigenvalue> = self::eigenvalues(a)?.iter().map(|c| Eigenvalue { re: c.re, im: c.im }).collect();
     eigenvalues.sort_by(|x, y| x.abs().total_cmp(&y.abs()).then(x.im.total_cmp(&y.im)));
     let max_abs = eigenvalues.iter().map(Eigenvalue::abs).fold(0.0, f64::max);
     let tol = 1e-9 * max_abs.max(1e-300);
