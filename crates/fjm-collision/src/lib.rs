@@ -54,7 +54,7 @@
 mod builder;
 mod error;
 mod inertia;
-mod mesh;
+pub mod mesh;
 mod model;
 mod obstacle;
 pub mod penetration;

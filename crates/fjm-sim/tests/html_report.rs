@@ -258,8 +258,9 @@ fn obstacles_are_drawn_where_the_scenario_puts_them() {
 
 #[test]
 fn visual_meshes_and_colours_reach_the_page() {
-    // A one-joint robot with a red box visual, a visual STL mesh, a DAE mesh (skipped with a
-    // note) and a link with collision geometry only.
+    // A one-joint robot with a red box visual, a visual STL mesh, a broken DAE mesh (skipped
+    // with a note), an OBJ mesh (read by the collision mesh reader, like the STL) and a link
+    // with collision geometry only.
     let dir = scratch("html-visuals");
     let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
     std::fs::write(dir.join("tri.stl"), stl).unwrap();
@@ -268,7 +269,8 @@ fn visual_meshes_and_colours_reach_the_page() {
         "<link name=\"link1\">",
         "<link name=\"link1\"><visual><geometry><box size=\"0.1 0.5 0.1\"/></geometry><material name=\"r\"><color rgba=\"1 0 0 1\"/></material></visual>\
          <visual><origin xyz=\"0 0.1 0\"/><geometry><mesh filename=\"tri.stl\" scale=\"0.5 0.5 0.5\"/></geometry></visual>\
-         <visual><geometry><mesh filename=\"part.dae\"/></geometry></visual>",
+         <visual><geometry><mesh filename=\"part.dae\"/></geometry></visual>\
+         <visual><geometry><mesh filename=\"tet.obj\"/></geometry></visual>",
     );
     std::fs::write(dir.join("robot.urdf"), urdf).unwrap();
     let text = std::fs::read_to_string(repo().join("scenarios/planar2_tracking.toml"))
@@ -278,19 +280,23 @@ fn visual_meshes_and_colours_reach_the_page() {
         .replace("../robots/planar2/planar2.drives.toml", &repo().join("robots/planar2/planar2.drives.toml").display().to_string());
     let l = LoadedScenario::from_str(&text, "visual test", repo().join("scenarios")).unwrap();
     std::fs::write(dir.join("part.dae"), "<COLLADA/>").unwrap();
+    std::fs::write(dir.join("tet.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n").unwrap();
     run(&l, &dir.join("out"));
     let html = std::fs::read_to_string(dir.join("out/report.html")).unwrap();
     let data = page_json(&html);
     let shapes = data["scene"]["shapes"].as_array().unwrap();
     let link1: Vec<&Value> = shapes.iter().filter(|s| s["link"] == "link1").collect();
-    assert_eq!(link1.len(), 2, "box and STL; the DAE is skipped");
+    assert_eq!(link1.len(), 3, "box, STL and OBJ; the broken DAE is skipped");
+    assert_eq!(link1[2]["kind"], "mesh");
+    let tet = f32s(data["scene"]["meshes"][link1[2]["mesh"].as_u64().unwrap() as usize].as_str().unwrap());
+    assert_eq!(tet.len(), 4 * 9, "four triangles");
     assert_eq!(link1[0]["rgba"], serde_json::json!([1.0, 0.0, 0.0, 1.0]));
     assert_eq!(link1[1]["kind"], "mesh");
     assert_eq!(link1[1]["dims"], serde_json::json!([0.5, 0.5, 0.5]));
     assert!(shapes.iter().filter(|s| s["link"] == "link2").all(|s| s["source"] == "collision"));
     let mesh = f32s(data["scene"]["meshes"][link1[1]["mesh"].as_u64().unwrap() as usize].as_str().unwrap());
     assert_eq!(mesh, vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
-    assert!(html.contains("part.dae") && html.contains("not STL"), "the skipped mesh is named in the notes");
+    assert!(html.contains("part.dae") && html.contains("not a valid COLLADA file"), "the skipped mesh is named in the notes");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -91,9 +91,10 @@ fn pose_of(x: &Transform<f64>) -> (Vector3<f64>, Matrix3<f64>) {
 }
 
 /// Reads the geometry of `robot`: `<visual>` shapes (colours from their materials), and for
-/// every link without a drawable visual its `<collision>` shapes in grey. STL meshes are
-/// resolved like collision meshes (relative to the URDF, then `mesh_paths`); other formats
-/// are skipped with a note.
+/// every link without a drawable visual its `<collision>` shapes in grey. Meshes (STL,
+/// COLLADA, OBJ, read by [`fjm_collision::mesh::read_triangles`]) are resolved like
+/// collision meshes (relative to the URDF, then `mesh_paths`); other formats are skipped
+/// with a note.
 pub fn scene(robot: &Robot, mesh_paths: &[PathBuf], obstacles: &[ObstacleSpec]) -> Scene {
     let model = &robot.model;
     let mut frames: HashMap<&str, (Option<usize>, Transform<f64>)> = HashMap::new();
@@ -199,17 +200,18 @@ pub fn scene(robot: &Robot, mesh_paths: &[PathBuf], obstacles: &[ObstacleSpec]) 
 
 fn load_mesh(path: &Path, budget_used: &mut usize) -> Result<String, String> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    if ext != "stl" {
-        return Err(format!("at {} is not STL (the report reads STL meshes only)", path.display()));
-    }
+    let Some(format) = fjm_collision::mesh::format_name(&ext) else {
+        return Err(format!("at {} is not a mesh format fjm reads (STL, COLLADA .dae, OBJ)", path.display()));
+    };
     let bytes = std::fs::read(path).map_err(|e| format!("cannot be read at {}: {e}", path.display()))?;
-    let tris = fjm_urdf::mesh::read_stl_triangles(&bytes).map_err(|e| format!("at {} is not a valid STL file: {e}", path.display()))?;
+    let tris = fjm_collision::mesh::read_triangles(&bytes, &ext, path)
+        .map_err(|e| format!("at {} is not a valid {format} file: {e}", path.display()))?;
     let size = tris.len() * 36;
     if *budget_used + size > MESH_BUDGET_BYTES {
         return Err(format!("at {} would exceed the report's mesh budget of {} MB", path.display(), MESH_BUDGET_BYTES / 1_000_000));
     }
     *budget_used += size;
-    let flat: Vec<f32> = tris.iter().flatten().flatten().copied().collect();
+    let flat: Vec<f32> = tris.iter().flatten().flatten().map(|&v| v as f32).collect();
     Ok(f32s(&flat))
 }
 
