@@ -2,7 +2,7 @@
 //! interpenetrates deeply: parry's penetration query (EPA) fails there and returns no contact.
 //! On a primitive copy of the Unitree Z1 (robots/vendor/z1/z1.urdf with its two gripper
 //! meshes removed: cylinders only), coal 3.0.3 through Pinocchio 4.1 gives the depth of the
-//! pair link02–link04 at the issue's configuration as 0.05500000000 m.
+//! pair link02–link04 at the issue's configuration as 0.054999998 m.
 
 use std::path::Path;
 
@@ -31,18 +31,40 @@ fn z1_primitive() -> fjm_urdf::Robot {
     fjm_urdf::parse_urdf(&out).unwrap()
 }
 
-#[test]
-fn z1_deep_contact_reports_its_true_depth_not_zero() {
+/// At `q` the pair link02–link04 interpenetrates by 0.055 m (± 1e-6) and is the deepest.
+fn deep_contact_at(q: &[f64]) {
     let robot = z1_primitive();
     let cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
     assert!(cm.warnings().is_empty(), "{:?}", cm.warnings());
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
-    let q = [0.975057, 1.7494, -0.0657046, 1.22083, 0.950641, -1.42411, -1.32452];
-    let c = cm.check(&robot.model, &mut ws, &q);
+    let c = cm.check(&robot.model, &mut ws, q);
     let deepest = c.deepest.expect("in contact");
     assert_eq!(cm.pair_names(deepest.pair), ("link02".into(), "link04".into()));
     assert!((deepest.depth - 0.055).abs() < 1e-6, "depth {}", deepest.depth);
     assert!((c.min_clearance + 0.055).abs() < 1e-6, "clearance {}", c.min_clearance);
     // No contact is reported with a zero depth.
     assert!(ws.contacts().iter().all(|k| k.depth > 1e-3), "{:?}", ws.contacts());
+}
+
+#[test]
+fn z1_deep_contact_reports_its_true_depth_not_zero() {
+    deep_contact_at(&[0.975057, 1.7494, -0.0657046, 1.22083, 0.950641, -1.42411, -1.32452]);
+}
+
+/// The second configuration of the same defect. The issue names only one; this one was found
+/// by a seeded search (SplitMix64 seed 7, 623rd configuration uniform within the joint limits)
+/// for configurations where parry's contact query on this pair returns a depth of 7e-20 m
+/// (the silent zero). coal 3.0.3 through Pinocchio 4.1 gives 0.054999972 m there, a
+/// support-function minimisation in Python 0.055000003 m.
+#[test]
+fn z1_second_deep_contact_reports_its_true_depth_not_zero() {
+    deep_contact_at(&[
+        2.067423525474432,
+        1.6890722688143447,
+        -0.011450611815925882,
+        1.1024189276792409,
+        -0.7430833077413941,
+        -0.20348419648257465,
+        -0.9132169446383478,
+    ]);
 }
