@@ -142,6 +142,13 @@ pub fn table(s: &Summary, dir: &Path) -> String {
             opt(v("reaching_tolerance")),
             opt(v("sliding_max_norm"))
         );
+        let _ = writeln!(
+            o,
+            "  {:<38} {:>12}   (stays in the band from t = {})",
+            "  then in the band [fraction]",
+            opt(v("sliding_fraction")),
+            opt(v("staying_time"))
+        );
     }
     let _ = writeln!(o, "  {:<38} {:>12}   (‖q − q_d‖ ≤ {})", "settling time [s]", opt(v("settling_time")), m.settling_band);
     if let Some(p) = &s.predictions {

@@ -10,6 +10,7 @@
 
 pub mod baselines;
 pub mod controller;
+pub mod coordinates;
 pub mod error;
 pub mod rafsmc;
 pub mod reference;
@@ -19,6 +20,7 @@ pub mod surface;
 
 pub use baselines::{BlSmc, BlSmcConfig, Composite, CompositeConfig, PdConfig, PdGravity};
 pub use controller::{Controller, ReferenceSample};
+pub use coordinates::Coordinates;
 pub use error::ControlError;
 pub use rafsmc::{Adaptation, BoundFunction, Rafsmc, RafsmcConfig, Switching};
 pub use reference::{ConsistentReference, ExplicitReference, LinkTrajectory, Reference, Signal, Waypoint};

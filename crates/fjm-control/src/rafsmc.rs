@@ -1,14 +1,15 @@
 //! The robust-adaptive finite-time sliding mode controller (RAFSMC), well-posed for n joints
 //! (docs/deviations.md §3; paper eqs. 19–51).
 //!
-//! With the tracking error `x̂ = x − x_des` and `e = T x̂` (T scales the motor entries by r when
-//! `consistent_units`, else T = 1):
+//! With the tracking error `x̂ = x − x_des` and `e = P T x̂` (T scales the motor entries by r when
+//! `consistent_units`, else T = 1; P = 1 in fjm's coordinates, P maps to the paper's
+//! `[α, θm, α̇, θ̇m]` with `coordinates = "paper"`, [`crate::coordinates`]):
 //!
 //! ```text
 //! s   = C e + k C z,        ż = e + sig(e)^γ,   z(0) = −e(0)/k  (start on the surface)
-//! w   = C T (f_nom(x) − ẋ_des) + k C (e + sig(e)^γ)
+//! w   = C P T (f_nom(x) − ẋ_des) + k C (e + sig(e)^γ)
 //! K   = ρ + ‖C‖ (β̂ + α̂ h(x))               (‖[C3 C4]‖ with `norm_c34`)
-//! U   = (C T B)⁻¹ (−μ s − K sw(s) − w)
+//! U   = (C P T B)⁻¹ (−μ s − K sw(s) − w)
 //! α̂'  = k1 ‖C‖ (sᵀ sw(s)) h − λ α̂,   β̂' = k2 ‖C‖ (sᵀ sw(s)) − λ β̂    (λ: leakage)
 //! ```
 //!
@@ -22,6 +23,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{Controller, ReferenceSample};
+use crate::coordinates::Coordinates;
 use crate::error::ControlError;
 use crate::sampled_check::LinearLaw;
 use crate::surface::{design_surface, is_block_diagonal, smooth_loop_report, SmoothLoopReport, SurfaceSpec};
@@ -132,6 +134,9 @@ pub struct RafsmcConfig {
     pub start_on_surface: bool,
     /// Paper-literal 2n × 4n surface with (CB)⁺ — an experiment, not convergent.
     pub literal_2n: bool,
+    /// The coordinates in which C, ‖C‖, h, sig(·)^γ and the state norm are formed: fjm's
+    /// `[q, θm, q̇, θ̇m]` (default) or the paper's `[α, θm, α̇, θ̇m]` ([`Coordinates`]).
+    pub coordinates: Coordinates,
 }
 
 impl Default for RafsmcConfig {
@@ -149,15 +154,18 @@ impl Default for RafsmcConfig {
             norm_c34: true,
             start_on_surface: true,
             literal_2n: false,
+            coordinates: Coordinates::Fjm,
         }
     }
 }
 
 impl RafsmcConfig {
     /// The paper's controller as printed (with the n×4n surface so that it is well-posed):
-    /// raw units, ‖C‖, sign switching, no leakage, not started on the surface.
+    /// the paper's coordinates (55), raw units, ‖C‖, sign switching, no leakage, no freezing
+    /// while saturated, not started on the surface.
     pub fn paper_exact() -> Self {
         Self {
+            coordinates: Coordinates::Paper,
             switching: Switching::Sign,
             adaptation: Adaptation { leakage: 0.0, freeze_when_saturated: false, ..Adaptation::default() },
             consistent_units: false,
@@ -253,8 +261,11 @@ pub struct Rafsmc {
     n: usize,
     /// Rows of s (n, or 2n in the literal mode).
     m: usize,
-    /// C (m × 4n), acting on e = T x̂.
+    /// C (m × 4n), acting on e = P T x̂ (the controller's coordinates).
     c: DMatrix<f64>,
+    /// The same surface acting on T x̂ in fjm's order (`C P`; equal to `c` in fjm's
+    /// coordinates): the linear analyses use it.
+    c_fjm: DMatrix<f64>,
     /// The four diagonal blocks of C (n each) when C is block-diagonal (an explicit diagonal
     /// C, not `literal_2n`): then s and w are per-joint sums instead of dense products.
     c_diag: Option<[Vec<f64>; 4]>,
@@ -321,12 +332,20 @@ impl Rafsmc {
                 c[(row, col)] = val;
             }
         }
-        // C T B (m × n): only the θ̇m columns of C meet B = [0;0;0;diag(b)].
+        // The surface in the controller's coordinates (an explicit C is given in them).
+        let coords = cfg.coordinates;
+        let (c, c_fjm) = if matches!(cfg.surface, SurfaceSpec::Explicit { .. }) {
+            let c_fjm = coords.surface_to_fjm(n, &c);
+            (c, c_fjm)
+        } else {
+            (coords.surface_from_fjm(n, &c), c)
+        };
+        // C P T B = C_fjm T B (m × n): only the θ̇m columns meet B = [0;0;0;diag(b)].
         let b = nominal.input_matrix_diag();
         let mut ctb = DMatrix::zeros(m, n);
         for row in 0..m {
             for j in 0..n {
-                ctb[(row, j)] = c[(row, 3 * n + j)] * t_scale[3 * n + j] * b[j];
+                ctb[(row, j)] = c_fjm[(row, 3 * n + j)] * t_scale[3 * n + j] * b[j];
             }
         }
         let svd = ctb.clone().svd(true, true);
@@ -359,6 +378,7 @@ impl Rafsmc {
             n,
             m,
             c,
+            c_fjm,
             cb_inv,
             c_norm,
             t_scale,
@@ -378,9 +398,15 @@ impl Rafsmc {
         })
     }
 
-    /// The surface matrix C (m × 4n), acting on the scaled error e = T x̂.
+    /// The surface matrix C (m × 4n), acting on the error e = P T x̂ in the controller's
+    /// coordinates (`C_P` with `coordinates = "paper"`).
     pub fn surface_matrix(&self) -> &DMatrix<f64> {
         &self.c
+    }
+
+    /// The same surface acting on the scaled error T x̂ in fjm's order `[q, θm, q̇, θ̇m]`.
+    pub fn surface_matrix_fjm(&self) -> &DMatrix<f64> {
+        &self.c_fjm
     }
 
     /// The norm used in K and the adaptive laws.
@@ -411,14 +437,17 @@ impl Rafsmc {
     pub fn smooth_loop_report(&self, q: &[f64]) -> Result<SmoothLoopReport, ControlError> {
         let mut ws = PlantWorkspace::new(&self.nominal);
         let (x_eq, _) = self.nominal.equilibrium(&mut ws, q);
-        smooth_loop_report(&self.nominal, &self.c, &self.t_scale, &x_eq, self.cfg.mu)
+        smooth_loop_report(&self.nominal, &self.c_fjm, &self.t_scale, &x_eq, self.cfg.mu)
     }
 
     fn bound(&self, x: &[f64]) -> f64 {
         match self.cfg.bound {
             BoundFunction::ErrorNorm => self.e.norm(),
             BoundFunction::OnePlusErrorNorm => 1.0 + self.e.norm(),
-            BoundFunction::StateNorm => x.iter().map(|v| v * v).sum::<f64>().sqrt(),
+            BoundFunction::StateNorm => match self.cfg.coordinates {
+                Coordinates::Fjm => x.iter().map(|v| v * v).sum::<f64>().sqrt(),
+                Coordinates::Paper => Coordinates::Paper.norm(self.n, &self.t_scale, x),
+            },
             BoundFunction::ErrorNormSquared => self.e.norm_squared(),
         }
     }
@@ -447,8 +476,11 @@ impl Controller for Rafsmc {
     fn init_internal(&mut self, _t0: f64, x0: &[f64], reference: &ReferenceSample<'_>, z: &mut [f64]) {
         let nx = 4 * self.n;
         for k in 0..nx {
-            let e = self.t_scale[k] * (x0[k] - reference.x_des[k]);
-            z[k] = if self.cfg.start_on_surface { -e / self.cfg.k } else { 0.0 };
+            self.e[k] = self.t_scale[k] * (x0[k] - reference.x_des[k]);
+        }
+        self.cfg.coordinates.map_in_place(self.n, self.e.as_mut_slice());
+        for k in 0..nx {
+            z[k] = if self.cfg.start_on_surface { -self.e[k] / self.cfg.k } else { 0.0 };
         }
         z[nx] = self.cfg.adaptation.alpha0;
         z[nx + 1] = self.cfg.adaptation.beta0;
@@ -458,18 +490,25 @@ impl Controller for Rafsmc {
         let nx = 4 * self.n;
         let cfg = &self.cfg;
         let (alpha, beta) = (z[nx], z[nx + 1]);
-        // e = T x̂;  ż = e + sig(e)^γ;  v = e + k z (so s = C v)
+        // e = P T x̂;  ż = e + sig(e)^γ;  v = e + k z (so s = C v)
         for k in 0..nx {
-            let e = self.t_scale[k] * (x[k] - reference.x_des[k]);
-            self.e[k] = e;
+            self.e[k] = self.t_scale[k] * (x[k] - reference.x_des[k]);
+        }
+        cfg.coordinates.map_in_place(self.n, self.e.as_mut_slice());
+        for k in 0..nx {
+            let e = self.e[k];
             self.zdot_e[k] = e + sig(e, cfg.gamma);
             self.v[k] = e + cfg.k * z[k];
         }
         apply_c(&self.c_diag, &self.c, &self.v, &mut self.s);
-        // w = C [T (f_nom − ẋ_des) + k (e + sig(e)^γ)]
+        // w = C [P T (f_nom − ẋ_des) + k (e + sig(e)^γ)]
         self.nominal.drift(&mut self.ws, x, &mut self.fnom);
         for k in 0..nx {
-            self.v[k] = self.t_scale[k] * (self.fnom[k] - reference.xdot_des[k]) + cfg.k * self.zdot_e[k];
+            self.v[k] = self.t_scale[k] * (self.fnom[k] - reference.xdot_des[k]);
+        }
+        cfg.coordinates.map_in_place(self.n, self.v.as_mut_slice());
+        for k in 0..nx {
+            self.v[k] += cfg.k * self.zdot_e[k];
         }
         apply_c(&self.c_diag, &self.c, &self.v, &mut self.w);
         // K = ρ + ‖C‖ (β̂ + α̂ h)
@@ -560,7 +599,7 @@ impl Controller for Rafsmc {
         };
         let a = crate::surface::drift_jacobian(&self.nominal, x_eq);
         let t = DMatrix::from_diagonal(&DVector::from_column_slice(&self.t_scale));
-        let ct = &self.c * &t;
+        let ct = &self.c_fjm * &t;
         let cta = &ct * &a;
         let gain = cfg.mu + lam_sw;
         let du_dx = &self.cb_inv * (&ct * (-(gain + cfg.k)) - cta);

@@ -833,6 +833,33 @@ impl Model<f64> {
         m
     }
 
+    /// A copy with every body's mass (and so its first moment) scaled by `factor[k]`, one
+    /// factor per degree of freedom, keeping its rotational inertia about its own frame origin
+    /// (the joint axis that moves it): on a single link, the gravity torque `m g h` scales and
+    /// the inertia about the pivot does not — the paper's "mass of the link" as one parameter.
+    /// The centre of mass is unchanged; the inertia about it becomes `Ī + k m [c]×²`.
+    ///
+    /// # Errors
+    /// [`ModelError::BadInertia`] if that inertia about the centre of mass is no longer
+    /// physical (possible for k > 1).
+    ///
+    /// # Panics
+    /// If `factor.len() != nv` or a factor is not positive and finite.
+    pub fn with_scaled_masses(&self, factor: &[f64]) -> Result<Model<f64>, ModelError> {
+        assert_eq!(factor.len(), self.nv(), "expected nv = {} factors, got {}", self.nv(), factor.len());
+        let mut m = self.clone();
+        for i in 0..self.nb {
+            let k = factor[self.coupling.as_ref().map_or(i, |c| c.dof[i])];
+            assert!(k.is_finite() && k > 0.0, "mass scale factor must be positive, got {k}");
+            let old = m.inertia[i];
+            let new = RigidInertia { m: old.m * k, h: old.h * k, i: old.i };
+            let li = LinkInertia { mass: new.m, com: new.com(), inertia: new.inertia_at_com() };
+            validate_tensor(&self.body_links[i], &li)?;
+            m.inertia[i] = new;
+        }
+        Ok(m)
+    }
+
     /// A copy with another gravity vector.
     pub fn with_gravity(&self, g: Vector3<f64>) -> Model<f64> {
         let mut m = self.clone();

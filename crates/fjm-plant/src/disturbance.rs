@@ -96,6 +96,19 @@ pub enum Term {
         #[serde(default, skip_serializing_if = "is_false")]
         scale_motor_by_reduction: bool,
     },
+    /// `c · sign(α_i)` of the joint's own spring deflection `α_i = q_i − r_i θm_i` (the
+    /// paper's `sign(x1)` on its state (55), `x1 = α`), with `sign(0) = 0`.
+    SignOfDeflection {
+        /// Gain.
+        c: f64,
+    },
+    /// `c · ‖P x̂‖₂`: the tracking error in the paper's coordinates (55),
+    /// `[α̂, r θ̂m, α̂̇, r θ̂̇m]` with `α = q − r θm` (link-side units; for r = 1 exactly the
+    /// paper's `‖x̂‖` on `[α, θm, α̇, θ̇m]`, docs/math.md §4).
+    PaperErrorNorm {
+        /// Gain.
+        c: f64,
+    },
     /// `c · ‖x‖₂`.
     StateNorm {
         /// Gain.
@@ -119,8 +132,14 @@ pub struct EvalContext<'a> {
     pub error_norm: f64,
     /// `‖T x̂‖₂` with the motor entries scaled by `r`.
     pub scaled_error_norm: f64,
+    /// `‖P x̂‖₂`, the error in the paper's coordinates `[α̂, r θ̂m, α̂̇, r θ̂̇m]`.
+    pub paper_error_norm: f64,
     /// `‖x‖₂`.
     pub state_norm: f64,
+    /// Motor angles `θm` (n).
+    pub theta_m: &'a [f64],
+    /// Reductions `r` (n).
+    pub reduction: &'a [f64],
 }
 
 impl<'a> EvalContext<'a> {
@@ -129,7 +148,7 @@ impl<'a> EvalContext<'a> {
     ///
     /// # Panics
     /// If `x` (or `x̂`) is not 4n long.
-    pub fn new(t: f64, x: &'a [f64], x_hat: Option<&[f64]>, reduction: &[f64]) -> Self {
+    pub fn new(t: f64, x: &'a [f64], x_hat: Option<&[f64]>, reduction: &'a [f64]) -> Self {
         let n = reduction.len();
         assert_eq!(x.len(), 4 * n, "state: expected nx = {}, got {}", 4 * n, x.len());
         let e = x_hat.unwrap_or(x);
@@ -143,7 +162,25 @@ impl<'a> EvalContext<'a> {
             let s = if block == 1 || block == 3 { reduction[k % n] * ek } else { ek };
             es += s * s;
         }
-        Self { t, q: &x[..n], error_norm: en.sqrt(), scaled_error_norm: es.sqrt(), state_norm: xn.sqrt() }
+        // P T x̂ = [ê_q − r ê_θ, r ê_θ, ê̇_q − r ê̇_θ, r ê̇_θ]
+        let mut ep = 0.0;
+        for i in 0..n {
+            for (link, motor) in [(i, n + i), (2 * n + i, 3 * n + i)] {
+                let m = reduction[i] * e[motor];
+                let a = e[link] - m;
+                ep += a * a + m * m;
+            }
+        }
+        Self {
+            t,
+            q: &x[..n],
+            error_norm: en.sqrt(),
+            scaled_error_norm: es.sqrt(),
+            paper_error_norm: ep.sqrt(),
+            state_norm: xn.sqrt(),
+            theta_m: &x[n..2 * n],
+            reduction,
+        }
     }
 }
 
@@ -177,7 +214,7 @@ impl Term {
     /// sum), so a runner must sample the reference at the integrator's stage times.
     pub fn uses_tracking_error(&self) -> bool {
         match self {
-            Term::ErrorNorm { .. } => true,
+            Term::ErrorNorm { .. } | Term::PaperErrorNorm { .. } => true,
             Term::Sum { terms } => terms.iter().any(Term::uses_tracking_error),
             _ => false,
         }
@@ -200,6 +237,8 @@ impl Term {
             Term::ErrorNorm { c, scale_motor_by_reduction } => {
                 c * if *scale_motor_by_reduction { ctx.scaled_error_norm } else { ctx.error_norm }
             }
+            Term::SignOfDeflection { c } => c * sign(ctx.q[joint] - ctx.reduction[joint] * ctx.theta_m[joint]),
+            Term::PaperErrorNorm { c } => c * ctx.paper_error_norm,
             Term::StateNorm { c } => c * ctx.state_norm,
             Term::Sum { terms } => terms.iter().map(|t| t.eval(ctx, joint)).sum(),
         }
@@ -233,7 +272,11 @@ impl Term {
                 finite("omega", *omega)?;
                 finite("phase", *phase)
             }
-            Term::SignOfLinkAngle { c } | Term::ErrorNorm { c, .. } | Term::StateNorm { c } => finite("c", *c),
+            Term::SignOfLinkAngle { c }
+            | Term::SignOfDeflection { c }
+            | Term::ErrorNorm { c, .. }
+            | Term::PaperErrorNorm { c }
+            | Term::StateNorm { c } => finite("c", *c),
             Term::Sum { terms } => terms.iter().try_for_each(Term::check),
         }
     }

@@ -7,6 +7,11 @@
 //! link_mass_scale = 0.8   # or one factor per joint: [0.8, 0.9]
 //! damping_scale = 1.15
 //! ```
+//!
+//! The paper's Table 2 varies one parameter of its model per row; for that the keys
+//! `link_mass_only_scale` (mass and gravity torque, not the inertia about the joint),
+//! `motor_damping_scale` and `link_damping_scale` change one thing each
+//! (docs/paper-reproduction.md).
 
 use serde::{Deserialize, Serialize};
 
@@ -93,11 +98,19 @@ pub struct Perturbation {
     /// Mass and rotational inertia of each link body (centre of mass unchanged), via
     /// `Model::with_scaled_inertias`.
     pub link_mass_scale: Scale,
+    /// Mass (and first moment) of each link body with its rotational inertia about its own
+    /// joint frame kept, via `Model::with_scaled_masses`: on the single link the gravity
+    /// torque `m g h` scales and `Jarm` does not (the paper's "mass of the link").
+    pub link_mass_only_scale: Scale,
     /// Joint stiffness `Ks`.
     pub stiffness_scale: Scale,
     /// Mechanical viscous damping, motor side `B` and link side `b_l` alike. The back-EMF
     /// damping `b_emf` is electrical and not scaled.
     pub damping_scale: Scale,
+    /// Motor-side viscous damping `B` alone (multiplies `damping_scale`).
+    pub motor_damping_scale: Scale,
+    /// Link-side viscous damping `b_l` alone (multiplies `damping_scale`).
+    pub link_damping_scale: Scale,
     /// Rotor inertia `J`.
     pub rotor_inertia_scale: Scale,
 }
@@ -111,7 +124,7 @@ impl Perturbation {
     /// The 2-link benchmark's case (3) (docs/math.md §5) and the paper's Table 2: `Ks +20 %`, link masses `−20 %`,
     /// dampings `+15 %`.
     pub fn table2() -> Self {
-        Self { link_mass_scale: 0.8.into(), stiffness_scale: 1.2.into(), damping_scale: 1.15.into(), rotor_inertia_scale: Scale::default() }
+        Self { link_mass_scale: 0.8.into(), stiffness_scale: 1.2.into(), damping_scale: 1.15.into(), ..Self::default() }
     }
 }
 
@@ -125,17 +138,25 @@ impl FjmModel {
         let n = self.n();
         let mass = p.link_mass_scale.factors("link_mass_scale", n)?;
         let ks = p.stiffness_scale.factors("stiffness_scale", n)?;
+        let mass_only = p.link_mass_only_scale.factors("link_mass_only_scale", n)?;
         let damping = p.damping_scale.factors("damping_scale", n)?;
+        let motor_damping = p.motor_damping_scale.factors("motor_damping_scale", n)?;
+        let link_damping = p.link_damping_scale.factors("link_damping_scale", n)?;
         let j = p.rotor_inertia_scale.factors("rotor_inertia_scale", n)?;
-        let rigid = if p.link_mass_scale.is_identity() { self.rigid().clone() } else { self.rigid().with_scaled_inertias(&mass) };
+        let mut rigid = if p.link_mass_scale.is_identity() { self.rigid().clone() } else { self.rigid().with_scaled_inertias(&mass) };
+        if !p.link_mass_only_scale.is_identity() {
+            rigid = rigid
+                .with_scaled_masses(&mass_only)
+                .map_err(|e| PlantError::Perturbation { what: "link_mass_only_scale".into(), reason: e.to_string() })?;
+        }
         let drives: Vec<Drive> = self
             .drives()
             .iter()
             .enumerate()
             .map(|(i, d)| Drive {
                 stiffness: d.stiffness * ks[i],
-                motor_damping: d.motor_damping * damping[i],
-                link_damping: d.link_damping * damping[i],
+                motor_damping: d.motor_damping * damping[i] * motor_damping[i],
+                link_damping: d.link_damping * damping[i] * link_damping[i],
                 rotor_inertia: d.rotor_inertia * j[i],
                 ..d.clone()
             })

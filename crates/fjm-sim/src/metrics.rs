@@ -17,8 +17,15 @@
 //! - input: `input_rms = √((1/T) ∫ ‖U‖₂² dt)`, `input_peak = max_k max_i |U_i|`;
 //! - `chattering_index = Σ_k Σ_i |U_i(k+1) − U_i(k)| / T` (total variation of U per second);
 //! - `saturation_fraction`: the fraction of samples at which some |U_i| is at its limit;
-//! - reaching time of s (diagnostics `s_0 …`): the first sample time after which
-//!   `‖s‖₂ ≤ tol` holds to the end, `tol` absolute or relative to `max ‖s‖₂`;
+//! - reaching of s (diagnostics `s_0 …`), against a band `‖s‖₂ ≤ tol`: `reaching_time`, the
+//!   first sample inside the band, and `sliding_fraction`, the fraction of the samples from
+//!   then on that are inside it (under sign switching s reaches the band early and then
+//!   chatters in and out of it: the fraction shows that); `staying_time`, the first sample
+//!   time after which `‖s‖₂ ≤ tol` holds to the end. `tol` is absolute, or relative to
+//!   `max ‖s‖₂`: to the running maximum `max_{τ≤t} ‖s(τ)‖₂` for `reaching_time` and
+//!   `sliding_fraction` (so that they stream; the same band once ‖s‖ has peaked, which a run
+//!   started off the surface does at t = 0), to the maximum over the whole run for
+//!   `staying_time`;
 //! - settling time: the first sample time after which `‖e_q‖₂ ≤ band` holds to the end;
 //! - adaptive estimates (internal states `alpha_hat`, `beta_hat`, …): final and peak values.
 //!
@@ -71,10 +78,16 @@ pub struct Reaching {
     pub final_norm: f64,
     /// RMS of ‖s‖₂ after the transient.
     pub rms_after_transient: Option<f64>,
-    /// The tolerance used.
+    /// The tolerance used (relative: the final band, `rel · max ‖s‖₂`).
     pub tolerance: f64,
-    /// First time after which ‖s‖₂ ≤ tolerance to the end.
+    /// First sample time with ‖s‖₂ inside the band (relative tolerance: against the running
+    /// maximum of ‖s‖₂).
     pub reaching_time: Option<f64>,
+    /// Fraction of the samples from `reaching_time` on (included) with ‖s‖₂ inside the band
+    /// (same band as `reaching_time`).
+    pub sliding_fraction: Option<f64>,
+    /// First time after which ‖s‖₂ ≤ tolerance to the end.
+    pub staying_time: Option<f64>,
 }
 
 /// Final and peak value of an adaptive estimate.
@@ -144,7 +157,7 @@ pub struct Column {
 type Getter = fn(&Metrics) -> Option<f64>;
 
 /// The one metric → column mapping: name, label, value.
-const COLUMNS: [(&str, &str, Getter); 27] = [
+const COLUMNS: [(&str, &str, Getter); 29] = [
     ("link_rms", "link error ‖q − q_d‖ RMS [rad]", |m| Some(m.link_error.rms)),
     ("link_max", "link error ‖q − q_d‖ max [rad]", |m| Some(m.link_error.max)),
     ("link_rms_after_transient", "link error ‖q − q_d‖ RMS, t ≥ transient [rad]", |m| m.link_error.rms_after_transient),
@@ -169,7 +182,9 @@ const COLUMNS: [(&str, &str, Getter); 27] = [
     ("input_peak", "input peak", |m| Some(m.input_peak)),
     ("chattering_index", "chattering index Σ|ΔU|/T [1/s]", |m| Some(m.chattering_index)),
     ("saturation_fraction", "saturation fraction", |m| Some(m.saturation_fraction)),
-    ("reaching_time", "reaching time of s [s]", |m| m.sliding.and_then(|s| s.reaching_time)),
+    ("reaching_time", "reaching time of s: first entry into the band [s]", |m| m.sliding.and_then(|s| s.reaching_time)),
+    ("sliding_fraction", "fraction of samples with s in the band after reaching", |m| m.sliding.and_then(|s| s.sliding_fraction)),
+    ("staying_time", "time after which s stays in the band [s]", |m| m.sliding.and_then(|s| s.staying_time)),
     ("reaching_tolerance", "tolerance on ‖s‖ of the reaching time", |m| m.sliding.map(|s| s.tolerance)),
     ("sliding_max_norm", "max ‖s‖", |m| m.sliding.map(|s| s.max_norm)),
     ("settling_time", "settling time [s]", |m| m.settling_time),
@@ -189,6 +204,11 @@ impl Metrics {
     /// The names of [`Metrics::columns`], in order.
     pub fn column_names() -> impl Iterator<Item = &'static str> {
         COLUMNS.iter().map(|c| c.0)
+    }
+
+    /// The label of a column by name (`None` for an unknown name).
+    pub fn column_label(name: &str) -> Option<&'static str> {
+        COLUMNS.iter().find(|c| c.0 == name).map(|c| c.1)
     }
 
     /// One column by name (`None` for an unknown name).
@@ -368,6 +388,11 @@ struct ReachingAcc {
     abs_last: bool,
     /// Absolute tolerance: (time, error) of the sample after the last one above it.
     abs_since: Option<(f64, f64)>,
+    /// (time, error) of the first sample inside the band (running maximum).
+    entry: Option<(f64, f64)>,
+    /// Samples from the entry on, and how many of them were inside the band.
+    after_entry: usize,
+    inside_after_entry: usize,
 }
 
 impl ReachingAcc {
@@ -386,6 +411,9 @@ impl ReachingAcc {
             any_nan: false,
             abs_last: false,
             abs_since: None,
+            entry: None,
+            after_entry: 0,
+            inside_after_entry: 0,
         }
     }
 
@@ -404,6 +432,16 @@ impl ReachingAcc {
         }
         self.nan_last = s.is_nan();
         self.any_nan |= s.is_nan();
+        // Entry and time in the band: against the band known at this sample.
+        let band = self.absolute.unwrap_or(self.relative * self.max);
+        let inside = s <= band;
+        if self.entry.is_none() && inside {
+            self.entry = Some((t, error));
+        }
+        if self.entry.is_some() {
+            self.after_entry += 1;
+            self.inside_after_entry += usize::from(inside);
+        }
         if let Some(tol) = self.absolute {
             if self.abs_last {
                 self.abs_since = Some((t, error));
@@ -438,7 +476,7 @@ impl ReachingAcc {
         }
     }
 
-    /// The reaching and the error at the reaching time.
+    /// The reaching and the error at the reaching time (the first entry into the band).
     fn reaching(&self) -> Option<(Reaching, Option<f64>)> {
         let first = self.first?;
         let tolerance = self.absolute.unwrap_or(self.relative * self.max);
@@ -459,9 +497,11 @@ impl ReachingAcc {
                 final_norm: self.final_norm,
                 rms_after_transient: (self.after.count > 0).then(|| self.after.value()),
                 tolerance,
-                reaching_time: at.map(|a| a.0),
+                reaching_time: self.entry.map(|e| e.0),
+                sliding_fraction: self.entry.map(|_| self.inside_after_entry as f64 / self.after_entry as f64),
+                staying_time: at.map(|a| a.0),
             },
-            at.map(|a| a.1),
+            self.entry.map(|e| e.1),
         ))
     }
 }
@@ -879,11 +919,39 @@ mod tests {
                     Some(k) if k + 1 < len => Some(k + 1),
                     Some(_) => None,
                 };
-                assert_eq!(r.reaching_time, expect.map(|k| t[k]), "case {case} {abs:?} {rel}");
-                assert_eq!(err, expect.map(|k| e[k]), "case {case}");
+                assert_eq!(r.staying_time, expect.map(|k| t[k]), "case {case} {abs:?} {rel}");
                 assert_eq!(r.tolerance, tol);
+                // Entry and fraction: against the band known at each sample.
+                let mut peak = f64::NEG_INFINITY;
+                let inside: Vec<bool> = v
+                    .iter()
+                    .map(|&a| {
+                        peak = peak.max(a);
+                        a <= abs.unwrap_or(rel * peak)
+                    })
+                    .collect();
+                let entry = inside.iter().position(|&b| b);
+                assert_eq!(r.reaching_time, entry.map(|k| t[k]), "case {case} {abs:?} {rel}");
+                assert_eq!(err, entry.map(|k| e[k]), "case {case}");
+                let fraction = entry.map(|k| inside[k..].iter().filter(|&&b| b).count() as f64 / (len - k) as f64);
+                assert_eq!(r.sliding_fraction, fraction, "case {case}");
             }
         }
+    }
+
+    #[test]
+    fn chattering_after_an_early_entry_is_a_fraction_not_a_late_reaching() {
+        // ‖s‖ falls from 1 into the band 1e-3 at sample 10, then every fourth sample jumps out.
+        let mut acc = ReachingAcc::new(None, 1e-3);
+        for k in 0..1000 {
+            let v = if k < 10 { 1.0 - 0.1 * k as f64 } else if k % 4 == 0 { 2e-3 } else { 1e-4 };
+            acc.push(k as f64 * 0.01, v, 0.0, true);
+        }
+        let r = acc.reaching().unwrap().0;
+        assert!((r.reaching_time.unwrap() - 0.10).abs() < 1e-12, "{:?}", r.reaching_time);
+        // From sample 10 on: 990 samples, 247 of them (k = 12, 16, …, 996) outside.
+        assert!((r.sliding_fraction.unwrap() - 743.0 / 990.0).abs() < 1e-12, "{:?}", r.sliding_fraction);
+        assert!((r.staying_time.unwrap() - 9.97).abs() < 1e-9, "{:?}", r.staying_time);
     }
 
     #[test]
@@ -895,7 +963,9 @@ mod tests {
         }
         // Values above 1e-3 · max last ln(1000) · 0.05 s ≈ 3454 samples.
         assert!(acc.stack.len() < 3500, "{}", acc.stack.len());
-        let reach = acc.reaching().unwrap().0.reaching_time.unwrap();
-        assert!((reach - 1000f64.ln() * 0.05).abs() < 2e-4, "{reach}");
+        let reach = acc.reaching().unwrap().0;
+        for t in [reach.reaching_time.unwrap(), reach.staying_time.unwrap()] {
+            assert!((t - 1000f64.ln() * 0.05).abs() < 2e-4, "{t}");
+        }
     }
 }

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{json, Value};
 
-use crate::metrics::{format_metric as num, format_optional_metric as opt};
+use crate::metrics::{format_metric as num, format_optional_metric as opt, Metrics};
 use crate::output::atomic_write;
 use crate::report::{RunReport, Status, Summary};
 use crate::run::Record;
@@ -511,11 +511,17 @@ fn metrics_html(runs: &[ReportRun<'_>]) -> String {
         ("input peak", Box::new(|s| (num(s.metrics.input_peak), String::new()))),
         ("chattering index Σ|ΔU|/T [1/s]", Box::new(|s| (num(s.metrics.chattering_index), String::new()))),
         ("saturation fraction", Box::new(|s| (num(s.metrics.saturation_fraction), String::new()))),
-        ("reaching time of s [s]", Box::new(|s| (opt(s.metrics.sliding.and_then(|r| r.reaching_time)), String::new()))),
         ("settling time [s]", Box::new(|s| (opt(s.metrics.settling_time), format!("(band {})", s.metrics.settling_band)))),
         ("samples", Box::new(|s| (s.metrics.samples.to_string(), String::new()))),
         ("duration [s]", Box::new(|s| (num(s.metrics.duration), String::new()))),
     ];
+    // The reaching rows by their column (label and value from fjm_sim::Metrics::columns).
+    let at = rows.iter().position(|(l, _)| l.starts_with("settling time")).unwrap_or(rows.len());
+    let mut rows = rows;
+    for (k, name) in ["reaching_time", "sliding_fraction", "staying_time"].into_iter().enumerate() {
+        let label = Metrics::column_label(name).unwrap_or(name);
+        rows.insert(at + k, (label, Box::new(move |s: &Summary| (opt(s.metrics.value(name)), String::new()))));
+    }
     for (label, f) in &rows {
         let _ = write!(h, "<tr><th>{}</th>", esc(label));
         for r in runs {

@@ -95,8 +95,11 @@ impl Scenario {
         let p = &self.plant.perturbation;
         for (name, s) in [
             ("link_mass_scale", &p.link_mass_scale),
+            ("link_mass_only_scale", &p.link_mass_only_scale),
             ("stiffness_scale", &p.stiffness_scale),
             ("damping_scale", &p.damping_scale),
+            ("motor_damping_scale", &p.motor_damping_scale),
+            ("link_damping_scale", &p.link_damping_scale),
             ("rotor_inertia_scale", &p.rotor_inertia_scale),
         ] {
             let n = match s {
