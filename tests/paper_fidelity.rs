@@ -60,7 +60,8 @@ fn paper_coordinates_form_c_h_and_sig_on_alpha_theta() {
     assert_eq!(x, vec![3.0, 2.0, 0.0, 0.0], "x(0) = [1, 2, 0, 0] in (55)");
     let ts = sim.clock.ts;
     let mut ctrl = Rafsmc::for_period(cfg.clone(), sim.nominal.clone(), &xd[..1], ts, &[]).unwrap();
-    let fjm = Rafsmc::for_period(RafsmcConfig { coordinates: Coordinates::Fjm, ..cfg.clone() }, sim.nominal.clone(), &xd[..1], ts, &[]).unwrap();
+    let fjm =
+        Rafsmc::for_period(RafsmcConfig { coordinates: Coordinates::Fjm, ..cfg.clone() }, sim.nominal.clone(), &xd[..1], ts, &[]).unwrap();
 
     // C on [q, θm, q̇, θ̇m] is [c1 c2 c3 c4]; on [α, θm, α̇, θ̇m] (q = α + θm) it is
     // [c1, c1 + c2, c3, c3 + c4].
@@ -149,7 +150,11 @@ fn disturbance_58_enters_as_56_says_term_by_term() {
                 for (k, want) in by_term.iter().enumerate() {
                     let only = Disturbances::none(1).with(fjm::plant::Channel::LinkUncertainty, 0, terms[k].clone());
                     let (da, dth) = accel_change(&sim.plant, &only, t, x, &xhat);
-                    assert!((da - want).abs() < 1e-9 * want.abs().max(1.0), "{}: term {k} at t = {t}, x = {x:?}: α̈ += {da}, (56) says {want}", path.display());
+                    assert!(
+                        (da - want).abs() < 1e-9 * want.abs().max(1.0),
+                        "{}: term {k} at t = {t}, x = {x:?}: α̈ += {da}, (56) says {want}",
+                        path.display()
+                    );
                     assert!(dth.abs() < 1e-12, "{}: term {k} must leave θ̈m alone, got {dth}", path.display());
                 }
                 let fault = if (4.0..=9.0).contains(&t) { 4.0 } else { 0.0 };
@@ -200,9 +205,11 @@ fn differences(plant: &FjmModel, nominal: &FjmModel) -> Vec<(String, f64)> {
 
 #[test]
 fn each_table2_scenario_perturbs_exactly_one_parameter() {
-    for (stem, what, factor) in
-        [("rotflex_table2_stiffness", "joint 0 stiffness", 1.2), ("rotflex_table2_mass", "body 0 mass", 0.8), ("rotflex_table2_damping", "joint 0 link_damping", 1.15)]
-    {
+    for (stem, what, factor) in [
+        ("rotflex_table2_stiffness", "joint 0 stiffness", 1.2),
+        ("rotflex_table2_mass", "body 0 mass", 0.8),
+        ("rotflex_table2_damping", "joint 0 link_damping", 1.15),
+    ] {
         for suffix in ["", "_consistent"] {
             let path = repo().join(format!("scenarios/paper/{stem}{suffix}.toml"));
             let (_, sim) = load(&path);

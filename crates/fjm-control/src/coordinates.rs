@@ -13,6 +13,7 @@
 //! with the surface expressed there, `C_P = C P⁻¹` (the same linear surface, so the designed
 //! zero-dynamics poles and C T B are unchanged; an explicit C is read as `C_P`).
 
+use fjm_plant::Block;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
@@ -34,8 +35,8 @@ impl Coordinates {
     pub fn map_in_place(self, n: usize, v: &mut [f64]) {
         if self == Coordinates::Paper {
             for i in 0..n {
-                v[i] -= v[n + i];
-                v[2 * n + i] -= v[3 * n + i];
+                v[Block::Q.index(n, i)] -= v[Block::Theta.index(n, i)];
+                v[Block::Qd.index(n, i)] -= v[Block::Thetad.index(n, i)];
             }
         }
     }
@@ -44,7 +45,7 @@ impl Coordinates {
     pub fn norm(self, n: usize, scale: &[f64], v: &[f64]) -> f64 {
         let mut sum = 0.0;
         for i in 0..n {
-            for (link, motor) in [(i, n + i), (2 * n + i, 3 * n + i)] {
+            for (link, motor) in [(Block::Q.index(n, i), Block::Theta.index(n, i)), (Block::Qd.index(n, i), Block::Thetad.index(n, i))] {
                 let (a, m) = (scale[link] * v[link], scale[motor] * v[motor]);
                 let a = if self == Coordinates::Paper { a - m } else { a };
                 sum += a * a + m * m;
@@ -58,7 +59,7 @@ impl Coordinates {
     pub fn surface_from_fjm(self, n: usize, c: &DMatrix<f64>) -> DMatrix<f64> {
         let mut out = c.clone();
         if self == Coordinates::Paper {
-            for (link, motor) in [(0, n), (2 * n, 3 * n)] {
+            for (link, motor) in [(Block::Q.offset(n), Block::Theta.offset(n)), (Block::Qd.offset(n), Block::Thetad.offset(n))] {
                 for j in 0..n {
                     let col = c.column(link + j) + c.column(motor + j);
                     out.set_column(motor + j, &col);
@@ -72,7 +73,7 @@ impl Coordinates {
     pub fn surface_to_fjm(self, n: usize, c: &DMatrix<f64>) -> DMatrix<f64> {
         let mut out = c.clone();
         if self == Coordinates::Paper {
-            for (link, motor) in [(0, n), (2 * n, 3 * n)] {
+            for (link, motor) in [(Block::Q.offset(n), Block::Theta.offset(n)), (Block::Qd.offset(n), Block::Thetad.offset(n))] {
                 for j in 0..n {
                     let col = c.column(motor + j) - c.column(link + j);
                     out.set_column(motor + j, &col);

@@ -18,7 +18,7 @@
 //! experiment ([`RafsmcConfig::literal_2n`]): half of s is then uncontrolled and it does not
 //! converge (docs/deviations.md §3).
 
-use fjm_plant::{FjmModel, PlantWorkspace};
+use fjm_plant::{link_side_scale, Block, FjmModel, PlantWorkspace};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -26,6 +26,7 @@ use crate::controller::{Controller, ReferenceSample};
 use crate::coordinates::Coordinates;
 use crate::error::ControlError;
 use crate::sampled_check::LinearLaw;
+use crate::signals::{EstimateKind, SignalLayout};
 use crate::surface::{design_surface, is_block_diagonal, smooth_loop_report, SmoothLoopReport, SurfaceSpec};
 
 /// The function `h(x)` of the disturbance bound `‖H‖ ≤ α h(x) + β` (14).
@@ -246,11 +247,23 @@ fn apply_c(c_diag: &Option<[Vec<f64>; 4]>, c: &DMatrix<f64>, v: &DVector<f64>, o
         Some(d) => {
             let n = d[0].len();
             for i in 0..n {
-                out[i] = d[0][i] * v[i] + d[1][i] * v[n + i] + d[2][i] * v[2 * n + i] + d[3][i] * v[3 * n + i];
+                let k = |b: Block| b.index(n, i);
+                out[i] =
+                    d[0][i] * v[k(Block::Q)] + d[1][i] * v[k(Block::Theta)] + d[2][i] * v[k(Block::Qd)] + d[3][i] * v[k(Block::Thetad)];
             }
         }
         None => out.gemv(1.0, c, v, 0.0),
     }
+}
+
+/// `out = P T (a − b)` (4n): a difference of states in the controller's coordinates
+/// (`t_scale` = diag T). Does not allocate.
+#[inline]
+fn error_into(coords: Coordinates, n: usize, t_scale: &[f64], a: &[f64], b: &[f64], out: &mut [f64]) {
+    for (((o, &s), &ak), &bk) in out.iter_mut().zip(t_scale).zip(a).zip(b) {
+        *o = s * (ak - bk);
+    }
+    coords.map_in_place(n, out);
 }
 
 /// The RAFSMC controller with its nominal model and preallocated buffers.
@@ -318,17 +331,17 @@ impl Rafsmc {
         let n = nominal.n();
         let design = design_surface(&cfg.surface, &nominal, q_design, ts, along)?;
         let r = nominal.reduction();
-        let t_scale: Vec<f64> = (0..4 * n).map(|k| if cfg.consistent_units && matches!(k / n, 1 | 3) { r[k % n] } else { 1.0 }).collect();
+        let t_scale: Vec<f64> = (0..4 * n).map(|k| if cfg.consistent_units { link_side_scale(r, k) } else { 1.0 }).collect();
         // C on link-side units; without consistent units fold T into C (same surface).
         let m = if cfg.literal_2n { 2 * n } else { n };
         let mut c = DMatrix::zeros(m, 4 * n);
         for i in 0..n {
             for col in 0..4 * n {
-                let (blk, j) = (col / n, col % n);
-                let unit = if !cfg.consistent_units && matches!(blk, 1 | 3) { r[j] } else { 1.0 };
+                let motor_side = Block::of(col, n).is_motor_side();
+                let unit = if cfg.consistent_units { 1.0 } else { link_side_scale(r, col) };
                 let val = design.c[(i, col)] * unit;
                 // literal: rows 0..n link errors (C1, C3); rows n..2n motor errors (C2, C4)
-                let row = if cfg.literal_2n && matches!(blk, 1 | 3) { n + i } else { i };
+                let row = if cfg.literal_2n && motor_side { n + i } else { i };
                 c[(row, col)] = val;
             }
         }
@@ -345,7 +358,8 @@ impl Rafsmc {
         let mut ctb = DMatrix::zeros(m, n);
         for row in 0..m {
             for j in 0..n {
-                ctb[(row, j)] = c_fjm[(row, 3 * n + j)] * t_scale[3 * n + j] * b[j];
+                let k = Block::Thetad.index(n, j);
+                ctb[(row, j)] = c_fjm[(row, k)] * t_scale[k] * b[j];
             }
         }
         let svd = ctb.clone().svd(true, true);
@@ -360,7 +374,7 @@ impl Rafsmc {
             svd.pseudo_inverse(1e-12).map_err(|_| ControlError::SingularCb { sigma_min })?
         };
         let c_norm = if cfg.norm_c34 {
-            c.columns(2 * n, 2 * n).into_owned().svd(false, false).singular_values.max()
+            c.columns(Block::Qd.offset(n), 2 * n).into_owned().svd(false, false).singular_values.max()
         } else {
             c.clone().svd(false, false).singular_values.max()
         };
@@ -475,12 +489,9 @@ impl Controller for Rafsmc {
 
     fn init_internal(&mut self, _t0: f64, x0: &[f64], reference: &ReferenceSample<'_>, z: &mut [f64]) {
         let nx = 4 * self.n;
-        for k in 0..nx {
-            self.e[k] = self.t_scale[k] * (x0[k] - reference.x_des[k]);
-        }
-        self.cfg.coordinates.map_in_place(self.n, self.e.as_mut_slice());
-        for k in 0..nx {
-            z[k] = if self.cfg.start_on_surface { -self.e[k] / self.cfg.k } else { 0.0 };
+        error_into(self.cfg.coordinates, self.n, &self.t_scale, x0, reference.x_des, self.e.as_mut_slice());
+        for (zk, e) in z[..nx].iter_mut().zip(self.e.iter()) {
+            *zk = if self.cfg.start_on_surface { -e / self.cfg.k } else { 0.0 };
         }
         z[nx] = self.cfg.adaptation.alpha0;
         z[nx + 1] = self.cfg.adaptation.beta0;
@@ -491,24 +502,17 @@ impl Controller for Rafsmc {
         let cfg = &self.cfg;
         let (alpha, beta) = (z[nx], z[nx + 1]);
         // e = P T x̂;  ż = e + sig(e)^γ;  v = e + k z (so s = C v)
-        for k in 0..nx {
-            self.e[k] = self.t_scale[k] * (x[k] - reference.x_des[k]);
-        }
-        cfg.coordinates.map_in_place(self.n, self.e.as_mut_slice());
-        for k in 0..nx {
-            let e = self.e[k];
-            self.zdot_e[k] = e + sig(e, cfg.gamma);
-            self.v[k] = e + cfg.k * z[k];
+        error_into(cfg.coordinates, self.n, &self.t_scale, x, reference.x_des, self.e.as_mut_slice());
+        for (((&e, zd), v), &zk) in self.e.iter().zip(self.zdot_e.iter_mut()).zip(self.v.iter_mut()).zip(&z[..nx]) {
+            *zd = e + sig(e, cfg.gamma);
+            *v = e + cfg.k * zk;
         }
         apply_c(&self.c_diag, &self.c, &self.v, &mut self.s);
         // w = C [P T (f_nom − ẋ_des) + k (e + sig(e)^γ)]
         self.nominal.drift(&mut self.ws, x, &mut self.fnom);
-        for k in 0..nx {
-            self.v[k] = self.t_scale[k] * (self.fnom[k] - reference.xdot_des[k]);
-        }
-        cfg.coordinates.map_in_place(self.n, self.v.as_mut_slice());
-        for k in 0..nx {
-            self.v[k] += cfg.k * self.zdot_e[k];
+        error_into(cfg.coordinates, self.n, &self.t_scale, &self.fnom, reference.xdot_des, self.v.as_mut_slice());
+        for (v, zd) in self.v.iter_mut().zip(self.zdot_e.iter()) {
+            *v += cfg.k * zd;
         }
         apply_c(&self.c_diag, &self.c, &self.v, &mut self.w);
         // K = ρ + ‖C‖ (β̂ + α̂ h)
@@ -617,5 +621,10 @@ impl Controller for Rafsmc {
 
     fn diagnostics(&self) -> &[f64] {
         &self.diag
+    }
+
+    fn layout(&self) -> SignalLayout {
+        let nx = 4 * self.n;
+        SignalLayout { sliding: 0..self.m, gain: Some(self.m), estimates: vec![(EstimateKind::Alpha, nx), (EstimateKind::Beta, nx + 1)] }
     }
 }

@@ -36,6 +36,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlantError;
+use crate::state::{link_side_scale, StateRef};
 
 fn infinity() -> f64 {
     f64::INFINITY
@@ -157,28 +158,29 @@ impl<'a> EvalContext<'a> {
         for (k, (&ek, &xk)) in e.iter().zip(x).enumerate() {
             en += ek * ek;
             xn += xk * xk;
-            let block = k / n;
             // T = diag(I, r, I, r)
-            let s = if block == 1 || block == 3 { reduction[k % n] * ek } else { ek };
+            let s = link_side_scale(reduction, k) * ek;
             es += s * s;
         }
         // P T x̂ = [ê_q − r ê_θ, r ê_θ, ê̇_q − r ê̇_θ, r ê̇_θ]
+        let err = StateRef::split(e, n);
         let mut ep = 0.0;
-        for i in 0..n {
-            for (link, motor) in [(i, n + i), (2 * n + i, 3 * n + i)] {
-                let m = reduction[i] * e[motor];
-                let a = e[link] - m;
+        for (i, &r) in reduction.iter().enumerate() {
+            for (link, motor) in [(err.q[i], err.theta[i]), (err.qd[i], err.thetad[i])] {
+                let m = r * motor;
+                let a = link - m;
                 ep += a * a + m * m;
             }
         }
+        let xs = StateRef::split(x, n);
         Self {
             t,
-            q: &x[..n],
+            q: xs.q,
             error_norm: en.sqrt(),
             scaled_error_norm: es.sqrt(),
             paper_error_norm: ep.sqrt(),
             state_norm: xn.sqrt(),
-            theta_m: &x[n..2 * n],
+            theta_m: xs.theta,
             reduction,
         }
     }

@@ -27,12 +27,14 @@
 //!   started off the surface does at t = 0), to the maximum over the whole run for
 //!   `staying_time`;
 //! - settling time: the first sample time after which `‖e_q‖₂ ≤ band` holds to the end;
-//! - adaptive estimates (internal states `alpha_hat`, `beta_hat`, …): final and peak values.
+//! - adaptive estimates (the internal states the controller's `SignalLayout` marks as α̂, β̂):
+//!   final and peak values.
 //!
 //! A time that is never reached is `None` (`null` in JSON).
 
 use std::collections::BTreeMap;
 
+use fjm_plant::StateRef;
 use serde::{Deserialize, Serialize};
 
 use crate::run::{Record, Sample, SampleSink};
@@ -553,13 +555,7 @@ impl MetricsAccumulator {
         let error_scale = error_scale.unwrap_or_else(|| vec![1.0; 4 * n]);
         assert_eq!(error_scale.len(), 4 * n, "error_scale: expected 4n = {}", 4 * n);
         let sliding = layout.sliding_indices();
-        let estimates: Vec<(usize, String)> = layout
-            .internal_names
-            .iter()
-            .enumerate()
-            .filter(|(_, name)| name.starts_with("alpha_hat") || name.starts_with("beta_hat"))
-            .map(|(j, name)| (j, name.clone()))
-            .collect();
+        let estimates: Vec<(usize, String)> = layout.estimate_indices().into_iter().map(|(j, name)| (j, name.to_string())).collect();
         Self {
             opts: *opts,
             n,
@@ -602,9 +598,10 @@ impl MetricsAccumulator {
         let after = t >= self.opts.transient - 1e-12;
         let (mut a, mut b, mut c, mut d, mut e) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let mut sat = false;
+        let (xs, xs_des) = (StateRef::split(x, n), StateRef::split(x_des, n));
         for i in 0..n {
-            let eq = x[i] - x_des[i];
-            let et = x[n + i] - x_des[n + i];
+            let eq = xs.q[i] - xs_des.q[i];
+            let et = xs.theta[i] - xs_des.theta[i];
             a += eq * eq;
             b += et * et;
             c += (r[i] * et) * (r[i] * et);
@@ -795,6 +792,7 @@ mod tests {
             joint_names: vec!["j".into()],
             diagnostic_names: vec!["s_0".into(), "K".into()],
             internal_names: vec!["alpha_hat".into()],
+            signals: fjm_control::SignalLayout { sliding: 0..1, gain: Some(1), estimates: vec![(fjm_control::EstimateKind::Alpha, 0)] },
             reduction: vec![r],
             input_limits: vec![1.0],
             ..Default::default()
@@ -944,7 +942,13 @@ mod tests {
         // ‖s‖ falls from 1 into the band 1e-3 at sample 10, then every fourth sample jumps out.
         let mut acc = ReachingAcc::new(None, 1e-3);
         for k in 0..1000 {
-            let v = if k < 10 { 1.0 - 0.1 * k as f64 } else if k % 4 == 0 { 2e-3 } else { 1e-4 };
+            let v = if k < 10 {
+                1.0 - 0.1 * k as f64
+            } else if k % 4 == 0 {
+                2e-3
+            } else {
+                1e-4
+            };
             acc.push(k as f64 * 0.01, v, 0.0, true);
         }
         let r = acc.reaching().unwrap().0;
