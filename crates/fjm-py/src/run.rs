@@ -1,7 +1,9 @@
 //! `fjm.run`: one scenario end to end (fjm-sim's `execute`), its record as numpy arrays.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{mpsc, Arc};
+use std::time::Duration;
 
 use fjm_sim::output::{trajectory_header, write_json, write_trajectory};
 use fjm_sim::plot::plot_run;
@@ -61,6 +63,44 @@ impl Drop for TempDir {
     }
 }
 
+/// Runs `work` on a worker thread without the GIL while this thread checks for Python signals
+/// every 50 ms: on Ctrl-C (KeyboardInterrupt) it sets `stop`, which the run loop reads at each
+/// sample (fjm-sim's `Simulation::run_into`), and waits for the run to end there, so the
+/// partial result is kept (its status is `interrupted`; the wrapper `fjm.run` raises
+/// KeyboardInterrupt carrying it). Another exception from a signal handler is returned as
+/// such once the run has stopped.
+fn run_interruptible<T: Send>(py: Python<'_>, stop: &AtomicBool, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    let (tx, rx) = mpsc::channel::<()>();
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(move || {
+            let out = work();
+            let _ = tx.send(());
+            out
+        });
+        let mut rx = Some(rx);
+        let mut pending: Option<PyErr> = None;
+        loop {
+            let r = rx.take().expect("the receiver is put back after each wait");
+            let (done, r) = py.detach(move || (r.recv_timeout(Duration::from_millis(50)), r));
+            rx = Some(r);
+            if !matches!(done, Err(mpsc::RecvTimeoutError::Timeout)) {
+                break;
+            }
+            if pending.is_none() {
+                if let Err(e) = py.check_signals() {
+                    stop.store(true, Ordering::Relaxed);
+                    pending = Some(e);
+                }
+            }
+        }
+        let out = handle.join().map_err(|_| Error::new_err("internal error: the run panicked"))?;
+        match pending {
+            Some(e) if !e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) => Err(e),
+            _ => Ok(out),
+        }
+    })
+}
+
 /// Runs a scenario; the Python wrapper `fjm.run` documents the arguments.
 #[pyfunction]
 #[pyo3(name = "_run", signature = (scenario, overrides = None, *, out = None, plots = false, force = false, base_dir = None))]
@@ -85,8 +125,10 @@ pub fn run_scenario(
             (d.clone(), Some(TempDir(d)))
         }
     };
-    let opts = ExecuteOptions { out_dir: dir, plots: Some(plots && out.is_some()), force, report: Some(false), ..Default::default() };
-    let report = py.detach(|| execute(&loaded, &opts)).map_err(|e| match e {
+    let stop = Arc::new(AtomicBool::new(false));
+    let opts =
+        ExecuteOptions { out_dir: dir, plots: Some(plots && out.is_some()), force, report: Some(false), stop: Some(Arc::clone(&stop)) };
+    let report = run_interruptible(py, &stop, || execute(&loaded, &opts))?.map_err(|e| match e {
         SimError::Scenario(e) => ScenarioError::new_err(line(e)),
         e @ SimError::Precheck(_) => PrecheckError::new_err(line(e)),
         other => Error::new_err(line(other)),

@@ -2,7 +2,11 @@
 
 import csv
 import json
+import os
 import re
+import signal
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -93,6 +97,28 @@ def test_a_diverging_run_raises_with_the_partial_result(tmp_path):
     assert 0 < len(r.t) < 5001 and r.x.shape == (len(r.t), 8)
     quiet = fjm.run(sc, boom, raise_on_divergence=False)
     assert not quiet.ok and np.array_equal(quiet.x, r.x)
+
+
+def test_ctrl_c_stops_a_long_run_and_keeps_the_partial_result(tmp_path):
+    # 1000 s at 10 kHz (1e7 samples): minutes of work; SIGINT after 1 s must stop it at the
+    # next sample, raise KeyboardInterrupt and carry the samples computed by then.
+    sc = short_scenario(tmp_path, duration=1000.0)
+    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt, match="interrupted at t =") as e:
+            fjm.run(sc)
+    finally:
+        timer.cancel()
+    assert time.monotonic() - start < 30
+    r = e.value.result
+    assert r.summary["status"] == "interrupted" and not r.ok
+    n = r.summary["metrics"]["samples"]
+    assert 0 < len(r.t) <= n < 10_000_001
+    assert r.t[-1] < 1000.0 and r.x.shape == (len(r.t), 8)
+    # The interpreter is usable afterwards: a short run still runs.
+    assert fjm.run(short_scenario(tmp_path, duration=0.05)).ok
 
 
 def test_the_mat_file_round_trips_through_scipy(tmp_path):

@@ -75,7 +75,9 @@ def run(
 
     Raises ``fjm.ScenarioError`` (bad scenario, robot or drive file; the message names the
     key), ``fjm.PrecheckError`` (design refused), ``fjm.DivergedError``. The run itself
-    releases the GIL.
+    releases the GIL. Ctrl-C (SIGINT) stops it at the next control sample and raises
+    ``KeyboardInterrupt`` whose ``.result`` holds the samples computed up to then (its
+    ``summary["status"]`` is ``"interrupted"``).
     """
     data = _run(
         scenario,
@@ -86,6 +88,13 @@ def run(
         base_dir=None if base_dir is None else os.fspath(base_dir),
     )
     result = RunResult(data)
+    if result.summary.get("status") == "interrupted":
+        err = KeyboardInterrupt(
+            f"{result.summary['name']}: interrupted at t = {result.summary['metrics']['duration']} s; "
+            "the samples computed up to then are in .result"
+        )
+        err.result = result
+        raise err
     if not result.ok and raise_on_divergence:
         err = DivergedError(f"{result.summary['name']}: {result.error}")
         err.result = result
