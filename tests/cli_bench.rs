@@ -54,3 +54,36 @@ fn bench_rejects_a_missing_file() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("robot.urdf"));
 }
+
+#[test]
+fn bench_of_a_scenario_times_its_parts_and_its_loop_step() {
+    let out = Command::new(env!("CARGO_BIN_EXE_fjm"))
+        .arg("bench")
+        .arg(root().join("scenarios/planar2_disturbed.toml"))
+        .args(["--json", "--states", "6", "--chunk", "3", "--rounds", "2"])
+        .output()
+        .expect("fjm runs");
+    assert!(out.status.success(), "fjm bench failed: {}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    assert_eq!(v["rounds"], 4, "2 passes over 2 chunks: {v}");
+    for key in ["aba", "reference", "controller", "plant_step", "loop_step"] {
+        let ns = v[key].as_f64().unwrap_or_else(|| panic!("`{key}` missing or not a number in {v}"));
+        assert!(ns.is_finite() && ns > 0.0, "`{key}` = {ns}");
+        assert!(v["ratio_to_aba"][key].as_f64().is_some_and(|r| r > 0.0), "ratio of `{key}`: {v}");
+        assert!(v["spread"][key].as_f64().is_some_and(|s| s >= 0.0), "spread of `{key}`: {v}");
+    }
+    assert!(v["loop_over_parts"].as_f64().is_some_and(|r| r.is_finite() && r > 0.0), "{v}");
+    assert!(v["disturbed"].is_boolean());
+}
+
+#[test]
+fn bench_of_a_bad_scenario_is_bad_input() {
+    let dir = std::env::temp_dir().join(format!("fjm_cli_bench_bad_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, "name = \"x\"\n[robot]\nurdf = \"missing.urdf\"\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_fjm")).arg("bench").arg(&path).output().expect("fjm runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(String::from_utf8_lossy(&out.stderr).trim().lines().count(), 1);
+}

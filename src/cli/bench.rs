@@ -1,13 +1,16 @@
-//! `fjm bench ROBOT.urdf [--drives FILE] [--json]`: median time per call of the rigid-body
+//! `fjm bench ROBOT.urdf [--drives FILE] [--json]`: time per call of the rigid-body
 //! algorithms and, with a drive file, of the flexible-joint plant (`plant_derivatives`, one
 //! `rk4_step` at h = 1e-4 s) and of one step of every controller (`rafsmc_step`,
 //! `bl_smc_step`, `pd_step`, `composite_step`; default gains, designed at the first state).
+//! `fjm bench SCENARIO.toml` times what that scenario runs instead (`bench_scenario`).
 //!
 //! Measures what it says: `--states` seeded random states `(q, q̇, q̈)` (q̈ doubles as τ
 //! for `aba`) are cycled through, every input and output goes through
-//! [`std::hint::black_box`], and a batch is one pass over all states timed with
-//! [`Instant`]. The figure reported is the median over `--batches` batches of
-//! (batch time / states), in ns per call. One untimed pass warms caches first.
+//! [`std::hint::black_box`]. The quantities are timed in interleaved rounds
+//! (`bench_rounds`: A B C … A B C …, one pass over all states each): reported are the median
+//! over `--rounds` rounds of (pass time / states) in ns per call, its spread (IQR / median),
+//! and the ratio to `aba` taken per round, then its median and spread. A spread above 10 %
+//! prints a warning that the machine was disturbed.
 //!
 //! `--dump-states FILE` writes the very states that are timed (and the fjm results at the
 //! first state) so that other libraries can be timed on the same inputs
@@ -16,13 +19,14 @@
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::PathBuf;
-use std::time::Instant;
+use std::rc::Rc;
 
 use clap::Args;
 use fjm_dynamics::random::{random_state, SplitMix64};
 use fjm_dynamics::{aba, coriolis_matrix, crba, gravity, rnea, Model, Workspace};
 use nalgebra::DMatrix;
 
+use super::bench_rounds::{disturbance_warnings, summarize, time_rounds, Summary, Timed, WallClock};
 use super::CliError;
 
 /// The algorithms timed, in report order.
@@ -31,18 +35,23 @@ pub const ALGORITHMS: [&str; 5] = ["rnea", "crba", "aba", "coriolis_matrix", "gr
 /// Arguments of `fjm bench`.
 #[derive(Args, Debug, Clone)]
 pub struct BenchArgs {
-    /// The robot description.
+    /// The robot description, or a scenario file (`.toml`): then the scenario's own
+    /// controller, reference, plant step and whole loop step are timed.
     pub urdf: PathBuf,
-    /// Print JSON (`{"nv", "joint_names", "<algorithm>": median ns per call, …}`).
+    /// Print JSON (`{"nv", "joint_names", "<quantity>": median ns per call, "spread",
+    /// "ratio_to_aba", "ratio_spread", "disturbed", "warnings", …}`).
     #[arg(long)]
     pub json: bool,
-    /// Number of seeded random states cycled through (one batch = one pass over all).
+    /// Number of seeded random states cycled through (one pass over all per quantity and round).
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
     pub states: u64,
-    /// Number of timed batches; the median over them is reported (at least 31 for a
-    /// meaningful figure).
-    #[arg(long, default_value_t = 51, value_parser = clap::value_parser!(u64).range(1..))]
-    pub batches: u64,
+    /// Number of timed passes over all the states, chunk by chunk (`--chunk`), every quantity
+    /// once per chunk; the medians are over the rounds (passes × chunks). `--batches` is an alias.
+    #[arg(long, alias = "batches", default_value_t = 51, value_parser = clap::value_parser!(u64).range(1..))]
+    pub rounds: u64,
+    /// States per round and quantity (the rounds cycle through the chunks of the states).
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..))]
+    pub chunk: u64,
     /// Seed of the random states.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -60,9 +69,13 @@ pub struct BenchArgs {
     pub mimic: fjm_urdf::MimicMode,
 }
 
-/// Median ns per call of the plant and of one step of each controller, on states near the
-/// static equilibrium of the sampled configurations (θm consistent with q, small offsets).
-pub fn time_fjm(model: &fjm_plant::FjmModel, states: &States, batches: usize) -> Result<Vec<(String, f64)>, CliError> {
+/// The plant and one step of each controller as timed quantities, on states near the static
+/// equilibrium of the sampled configurations (θm consistent with q, small offsets).
+///
+/// # Errors
+/// A controller that cannot be built on this plant, or a state on which one RK4 step of
+/// h = 1e-4 s diverges.
+pub fn fjm_quantities<'a>(model: &'a fjm_plant::FjmModel, states: &States) -> Result<Vec<Timed<'a>>, CliError> {
     use fjm_control::{build_controller, ConsistentReference, ControllerSpec, LinkTrajectory, Reference, ReferenceSample, Signal};
     use fjm_plant::{DisturbanceInputs, PlantWorkspace, Rk4};
     let n = model.n();
@@ -79,33 +92,34 @@ pub fn time_fjm(model: &fjm_plant::FjmModel, states: &States, batches: usize) ->
         })
         .collect();
     let us: Vec<Vec<f64>> = (0..count).map(|k| states.qdd[k].iter().map(|v| 1e-2 * v).collect()).collect();
-    let mut out = Vec::new();
-    let mut xdot = vec![0.0; 4 * n];
-    out.push((
-        "plant_derivatives".to_string(),
-        time_median_ns(count, batches, |k| {
-            model.derivatives(&mut ws, 0.0, black_box(&xs[k]), black_box(&us[k]), &DisturbanceInputs::NONE, black_box(&mut xdot));
-        }),
-    ));
+    let (xs, us) = (Rc::new(xs), Rc::new(us));
     let mut rk4 = Rk4::new(4 * n);
     let mut x = vec![0.0; 4 * n];
-    let mut diverged = false;
-    out.push((
-        "rk4_step".to_string(),
-        time_median_ns(count, batches, |k| {
+    for k in 0..count {
+        x.copy_from_slice(&xs[k]);
+        let u = &us[k];
+        let mut f = |t, xx: &[f64], o: &mut [f64]| model.derivatives(&mut ws, t, xx, u, &DisturbanceInputs::NONE, o);
+        if rk4.step(&mut f, 0.0, 1e-4, &mut x).is_err() {
+            return Err(CliError::failed(format!("rk4_step: benchmark state {k} diverged")));
+        }
+    }
+    let mut out = Vec::new();
+    {
+        let (xs, us) = (xs.clone(), us.clone());
+        let mut ws = PlantWorkspace::new(model);
+        let mut xdot = vec![0.0; 4 * n];
+        out.push(Timed::new("plant_derivatives", move |k| {
+            model.derivatives(&mut ws, 0.0, black_box(&xs[k]), black_box(&us[k]), &DisturbanceInputs::NONE, black_box(&mut xdot));
+        }));
+    }
+    {
+        let (xs, us) = (xs.clone(), us.clone());
+        out.push(Timed::new("rk4_step", move |k| {
             x.copy_from_slice(&xs[k]);
             let u = &us[k];
-            let r = rk4.step(
-                &mut |t, xx: &[f64], o: &mut [f64]| model.derivatives(&mut ws, t, xx, u, &DisturbanceInputs::NONE, o),
-                0.0,
-                1e-4,
-                black_box(&mut x),
-            );
-            diverged |= r.is_err();
-        }),
-    ));
-    if diverged {
-        return Err(CliError::failed("rk4_step: a benchmark state diverged"));
+            let mut f = |t, xx: &[f64], o: &mut [f64]| model.derivatives(&mut ws, t, xx, u, &DisturbanceInputs::NONE, o);
+            let _ = black_box(rk4.step(&mut f, 0.0, 1e-4, black_box(&mut x)));
+        }));
     }
     let traj = LinkTrajectory::Signals {
         joints: (0..n).map(|i| Signal::Sine { amplitude: 0.3, omega: 1.0, phase: 0.3 * i as f64, offset: states.q[0][i] }).collect(),
@@ -119,14 +133,12 @@ pub fn time_fjm(model: &fjm_plant::FjmModel, states: &States, batches: usize) ->
         let mut z = vec![0.0; c.n_internal()];
         let mut zdot = z.clone();
         let mut u = vec![0.0; n];
-        let rs = ReferenceSample { x_des: &xd, xdot_des: &xdd };
-        c.init_internal(0.0, &xs[0], &rs, &mut z);
-        out.push((
-            format!("{name}_step"),
-            time_median_ns(count, batches, |k| {
-                c.compute(1e-3, black_box(&xs[k]), &rs, &z, black_box(&mut u), &mut zdot);
-            }),
-        ));
+        let (xd, xdd, xs) = (xd.clone(), xdd.clone(), xs.clone());
+        c.init_internal(0.0, &xs[0], &ReferenceSample { x_des: &xd, xdot_des: &xdd }, &mut z);
+        out.push(Timed::new(format!("{name}_step"), move |k| {
+            let rs = ReferenceSample { x_des: &xd, xdot_des: &xdd };
+            c.compute(1e-3, black_box(&xs[k]), &rs, &z, black_box(&mut u), &mut zdot);
+        }));
     }
     Ok(out)
 }
@@ -161,60 +173,33 @@ impl States {
     }
 }
 
-/// Median ns per call of `call(k)` over `batches` passes of `k = 0..count`.
-pub fn time_median_ns(count: usize, batches: usize, mut call: impl FnMut(usize)) -> f64 {
-    for k in 0..count {
-        call(k);
-    }
-    let mut per_call: Vec<f64> = (0..batches)
-        .map(|_| {
-            let t0 = Instant::now();
-            for k in 0..count {
-                call(k);
-            }
-            t0.elapsed().as_nanos() as f64 / count as f64
-        })
-        .collect();
-    per_call.sort_by(f64::total_cmp);
-    let m = per_call.len() / 2;
-    if per_call.len() % 2 == 1 {
-        per_call[m]
-    } else {
-        0.5 * (per_call[m - 1] + per_call[m])
-    }
-}
-
-/// Median ns per call of every algorithm in [`ALGORITHMS`], in that order.
-pub fn time_algorithms(model: &Model<f64>, states: &States, batches: usize) -> Vec<(&'static str, f64)> {
+/// Every algorithm in [`ALGORITHMS`] as a timed quantity, in that order.
+pub fn algorithm_quantities<'a>(model: &'a Model<f64>, states: &'a States) -> Vec<Timed<'a>> {
     let n = model.nv();
-    let count = states.len();
-    let mut ws = Workspace::new(model);
-    let mut out = vec![0.0; n];
-    let mut mat = DMatrix::zeros(n, n);
     let (q, qd, qdd) = (&states.q, &states.qd, &states.qdd);
-    let mut results = Vec::with_capacity(ALGORITHMS.len());
-    for name in ALGORITHMS {
-        let ns = match name {
-            "rnea" => time_median_ns(count, batches, |k| {
-                rnea(model, &mut ws, black_box(&q[k]), black_box(&qd[k]), black_box(&qdd[k]), black_box(&mut out));
-            }),
-            "crba" => time_median_ns(count, batches, |k| {
-                crba(model, &mut ws, black_box(&q[k]), black_box(&mut mat));
-            }),
-            "aba" => time_median_ns(count, batches, |k| {
-                aba(model, &mut ws, black_box(&q[k]), black_box(&qd[k]), black_box(&qdd[k]), black_box(&mut out));
-            }),
-            "coriolis_matrix" => time_median_ns(count, batches, |k| {
-                coriolis_matrix(model, &mut ws, black_box(&q[k]), black_box(&qd[k]), black_box(&mut mat));
-            }),
-            "gravity" => time_median_ns(count, batches, |k| {
-                gravity(model, &mut ws, black_box(&q[k]), black_box(&mut out));
-            }),
-            _ => unreachable!("every algorithm is listed"),
-        };
-        results.push((name, ns));
-    }
-    results
+    ALGORITHMS
+        .iter()
+        .map(|&name| {
+            let mut ws = Workspace::new(model);
+            let mut out = vec![0.0; n];
+            let mut mat = DMatrix::zeros(n, n);
+            let call: Box<dyn FnMut(usize) + 'a> = match name {
+                "rnea" => {
+                    Box::new(move |k| rnea(model, &mut ws, black_box(&q[k]), black_box(&qd[k]), black_box(&qdd[k]), black_box(&mut out)))
+                }
+                "crba" => Box::new(move |k| crba(model, &mut ws, black_box(&q[k]), black_box(&mut mat))),
+                "aba" => {
+                    Box::new(move |k| aba(model, &mut ws, black_box(&q[k]), black_box(&qd[k]), black_box(&qdd[k]), black_box(&mut out)))
+                }
+                "coriolis_matrix" => {
+                    Box::new(move |k| coriolis_matrix(model, &mut ws, black_box(&q[k]), black_box(&qd[k]), black_box(&mut mat)))
+                }
+                "gravity" => Box::new(move |k| gravity(model, &mut ws, black_box(&q[k]), black_box(&mut out))),
+                _ => unreachable!("every algorithm is listed"),
+            };
+            Timed { name: name.to_string(), call }
+        })
+        .collect()
 }
 
 /// Text of the states file read by the peer benchmarks: a header line
@@ -254,34 +239,113 @@ pub fn states_file(model: &Model<f64>, states: &States) -> String {
 
 /// Runs `fjm bench`.
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+    if super::bench_scenario::is_scenario(&args.urdf) {
+        return super::bench_scenario::run(args);
+    }
     let robot = super::check::load_robot_with(&args.urdf, None, args.repair_inertia, args.mimic)?;
     let model = &robot.model;
     let states = States::random(model.nv(), args.states as usize, args.seed);
     if let Some(path) = &args.dump_states {
         std::fs::write(path, states_file(model, &states)).map_err(|e| CliError::failed(format!("cannot write {}: {e}", path.display())))?;
     }
-    let mut results: Vec<(String, f64)> =
-        time_algorithms(model, &states, args.batches as usize).into_iter().map(|(n, v)| (n.to_string(), v)).collect();
-    if let Some(drives) = &args.drives {
-        let (_, fjm) = super::robot::load_fjm(&args.urdf, drives, args.repair_inertia, args.mimic)?;
-        results.extend(time_fjm(&fjm, &states, args.batches as usize)?);
+    let fjm = match &args.drives {
+        Some(drives) => Some(super::robot::load_fjm(&args.urdf, drives, args.repair_inertia, args.mimic)?.1),
+        None => None,
+    };
+    let mut quantities = algorithm_quantities(model, &states);
+    if let Some(fjm) = &fjm {
+        quantities.extend(fjm_quantities(fjm, &states)?);
     }
+    let header = format!("{}: nv = {} ({})", args.urdf.display(), model.nv(), model.joint_names().join(", "));
+    let extra = vec![("nv".to_string(), model.nv().into()), ("joint_names".to_string(), model.joint_names().to_vec().into())];
+    report(args, &header, extra, &mut quantities, "aba", &|_| Vec::new())
+}
+
+/// A figure derived from the summaries: a JSON key, its value and a line of text.
+pub type Derived = (String, serde_json::Value, String);
+
+/// Times `quantities` in interleaved rounds and prints the table (or JSON): per quantity the
+/// median ns per call and its spread, and the per-round ratio to `reference`; then a warning
+/// per disturbed statistic. `extra` goes into the JSON object first, `derived` figures after
+/// the medians (text: a line each after the table).
+pub fn report(
+    args: &BenchArgs,
+    header: &str,
+    extra: Vec<(String, serde_json::Value)>,
+    quantities: &mut [Timed<'_>],
+    reference: &str,
+    derived: &dyn Fn(&[Summary]) -> Vec<Derived>,
+) -> Result<(), CliError> {
+    let load_before = load_average();
+    let samples = time_rounds(quantities, args.states as usize, args.chunk as usize, args.rounds as usize, &mut WallClock::new());
+    let load_after = load_average();
+    let names: Vec<String> = quantities.iter().map(|q| q.name.clone()).collect();
+    let r = names.iter().position(|n| n == reference);
+    let summaries = summarize(&names, &samples, r);
+    let warnings = disturbance_warnings(&summaries);
+    let derived = derived(&summaries);
     if args.json {
         let mut obj = serde_json::Map::new();
-        obj.insert("nv".into(), model.nv().into());
-        obj.insert("joint_names".into(), model.joint_names().to_vec().into());
-        obj.insert("states".into(), args.states.into());
-        obj.insert("batches".into(), args.batches.into());
-        for (name, ns) in &results {
-            obj.insert(name.clone(), (*ns).into());
+        for (k, v) in extra {
+            obj.insert(k, v);
         }
+        obj.insert("states".into(), args.states.into());
+        obj.insert("passes".into(), args.rounds.into());
+        obj.insert("chunk".into(), args.chunk.min(args.states).into());
+        obj.insert("rounds".into(), samples.first().map_or(0, Vec::len).into());
+        let (mut spread, mut ratio, mut ratio_spread) = (serde_json::Map::new(), serde_json::Map::new(), serde_json::Map::new());
+        for s in &summaries {
+            obj.insert(s.name.clone(), s.time.median.into());
+            spread.insert(s.name.clone(), s.time.spread.into());
+            if let Some(rs) = s.ratio {
+                ratio.insert(s.name.clone(), rs.median.into());
+                ratio_spread.insert(s.name.clone(), rs.spread.into());
+            }
+        }
+        obj.insert("spread".into(), spread.into());
+        obj.insert(format!("ratio_to_{reference}"), ratio.into());
+        obj.insert("ratio_spread".into(), ratio_spread.into());
+        for (k, v, _) in &derived {
+            obj.insert(k.clone(), v.clone());
+        }
+        obj.insert("disturbed".into(), (!warnings.is_empty()).into());
+        obj.insert("warnings".into(), warnings.clone().into());
+        obj.insert("load_average".into(), serde_json::json!([load_before, load_after]));
         println!("{}", serde_json::to_string_pretty(&obj).map_err(|e| CliError::failed(e.to_string()))?);
     } else {
-        println!("{}: nv = {} ({})", args.urdf.display(), model.nv(), model.joint_names().join(", "));
-        println!("median ns per call over {} batches of {} states:", args.batches, args.states);
-        for (name, ns) in &results {
-            println!("  {name:<16} {ns:>10.1} ns");
+        println!("{header}");
+        println!(
+            "{} rounds ({} passes over {} states in chunks of {}), quantities interleaved in each round; median over rounds,",
+            samples.first().map_or(0, Vec::len),
+            args.rounds,
+            args.states,
+            args.chunk.min(args.states)
+        );
+        print!("spread = IQR / median, ");
+        println!("ratio to {reference} taken per round (1-min load average {} → {}):", fmt_load(load_before), fmt_load(load_after));
+        println!("  {:<24} {:>12} {:>7} {:>9} {:>7}", "quantity", "ns per call", "spread", format!("×{reference}"), "spread");
+        for s in &summaries {
+            let (ratio, rspread) = match s.ratio {
+                Some(rs) => (format!("{:.3}", rs.median), format!("{:.1} %", 100.0 * rs.spread)),
+                None => ("-".into(), "-".into()),
+            };
+            println!("  {:<24} {:>12.1} {:>7} {ratio:>9} {rspread:>7}", s.name, s.time.median, format!("{:.1} %", 100.0 * s.time.spread));
+        }
+        for (_, _, line) in derived.iter().filter(|d| !d.2.is_empty()) {
+            println!("{line}");
         }
     }
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     Ok(())
+}
+
+/// The 1-min load average from /proc/loadavg (`None` where there is none).
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
+}
+
+fn fmt_load(l: Option<f64>) -> String {
+    l.map_or_else(|| "n/a".into(), |v| format!("{v:.2}"))
 }

@@ -2,6 +2,8 @@
 
 pub mod analyze;
 pub mod bench;
+pub mod bench_rounds;
+pub mod bench_scenario;
 pub mod check;
 pub mod compare;
 pub mod dynamics;

@@ -14,6 +14,7 @@ pub mod error;
 pub mod rafsmc;
 pub mod reference;
 pub mod sampled_check;
+pub mod sig_power;
 pub mod spec;
 pub mod surface;
 

@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 use crate::controller::{Controller, ReferenceSample};
 use crate::error::ControlError;
 use crate::sampled_check::LinearLaw;
+use crate::sig_power::sig_pow;
 use crate::surface::{design_surface, is_block_diagonal, smooth_loop_report, SmoothLoopReport, SurfaceSpec};
 
 /// The function `h(x)` of the disturbance bound `‖H‖ ≤ α h(x) + β` (14).
@@ -218,16 +219,6 @@ impl RafsmcConfig {
             }
         }
         Ok(())
-    }
-}
-
-/// `sig(v)^γ = |v|^γ sign(v)`.
-#[inline(always)]
-fn sig(v: f64, gamma: f64) -> f64 {
-    if v == 0.0 {
-        0.0
-    } else {
-        v.abs().powf(gamma).copysign(v)
     }
 }
 
@@ -462,8 +453,12 @@ impl Controller for Rafsmc {
         for k in 0..nx {
             let e = self.t_scale[k] * (x[k] - reference.x_des[k]);
             self.e[k] = e;
-            self.zdot_e[k] = e + sig(e, cfg.gamma);
             self.v[k] = e + cfg.k * z[k];
+        }
+        // The 4n fractional powers in one batch (crate::sig_power: exp(γ ln|e|), vectorised).
+        sig_pow(self.e.as_slice(), cfg.gamma, self.zdot_e.as_mut_slice());
+        for (zd, e) in self.zdot_e.iter_mut().zip(self.e.iter()) {
+            *zd += e;
         }
         apply_c(&self.c_diag, &self.c, &self.v, &mut self.s);
         // w = C [T (f_nom − ẋ_des) + k (e + sig(e)^γ)]

@@ -35,3 +35,12 @@ fn controller_steps_do_not_allocate() {
         assert_eq!(k, 0, "{name}: compute allocated {k} times");
     }
 }
+
+#[test]
+fn the_batched_fractional_power_does_not_allocate() {
+    let v: Vec<f64> = (0..28).map(|i| (i as f64 - 14.0) * 1e-3).collect();
+    let mut out = vec![0.0; 28];
+    let k = allocations(|| fjm_control::sig_power::sig_pow(&v, 0.7, &mut out));
+    assert_eq!(k, 0);
+    assert_eq!(out[14], 0.0);
+}

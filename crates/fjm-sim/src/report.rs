@@ -231,7 +231,7 @@ fn evaluate_built(loaded: &LoadedScenario, mut sim: Simulation) -> Result<Evalua
 
 /// The weights of the state error in the RAFSMC's convergence-time prediction: the motor
 /// components scaled by r with `consistent_units` (`None` for other controllers).
-fn prediction_scale(sc: &Scenario, layout: &Record) -> Option<Vec<f64>> {
+pub fn prediction_scale(sc: &Scenario, layout: &Record) -> Option<Vec<f64>> {
     let fjm_control::ControllerSpec::Rafsmc(cfg) = &sc.controller else { return None };
     let n = layout.n();
     Some((0..4 * n).map(|j| if cfg.consistent_units && matches!(j / n, 1 | 3) { layout.reduction[j % n] } else { 1.0 }).collect())

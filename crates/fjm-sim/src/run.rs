@@ -30,6 +30,9 @@ use serde::Serialize;
 
 use crate::collision::CollisionMonitor;
 
+mod stepper;
+pub use stepper::Stepper;
+
 /// The sampling of a run: control period, plant step and counts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Clock {
@@ -421,37 +424,8 @@ impl Simulation {
         sink: &mut dyn SampleSink,
         stop: Option<&AtomicBool>,
     ) -> Outcome {
-        let plant = &self.plant;
-        let (n, nx) = (plant.n(), plant.nx());
-        assert_eq!(self.x0.len(), nx, "x0: expected 4n = {nx}, got {}", self.x0.len());
-        assert_eq!(self.controller.n(), n, "controller for n = {}, plant has n = {n}", self.controller.n());
-        assert_eq!(self.reference.n(), n, "reference for n = {}, plant has n = {n}", self.reference.n());
-        let layout = Record::layout(self.controller.as_ref(), plant);
-        let dist = self.disturbances.as_ref().filter(|d| !d.is_none());
-        let need_x_hat = dist.is_some_and(|d| fjm_plant::Channel::ALL.iter().any(|c| d.channel(*c).iter().any(Term::uses_tracking_error)));
-        let mut lp = Loop {
-            plant,
-            controller: self.controller.as_mut(),
-            reference: self.reference.as_mut(),
-            dist,
-            need_x_hat,
-            clock: self.clock,
-            ws: PlantWorkspace::new(plant),
-            rk: Rk4::new(nx),
-            x: self.x0.clone(),
-            z: vec![0.0; layout.internal_names.len()],
-            zdot: vec![0.0; layout.internal_names.len()],
-            u: vec![0.0; n],
-            u_applied: vec![0.0; n],
-            x_des: vec![0.0; nx],
-            xdot_des: vec![0.0; nx],
-            stage_des: vec![0.0; nx],
-            stage_dot: vec![0.0; nx],
-            x_hat: vec![0.0; nx],
-            nan_diag: vec![f64::NAN; layout.diagnostic_names.len()],
-            state_names: layout.state_names(),
-            layout,
-        };
+        let n = self.plant.n();
+        let mut lp = self.make_loop();
         let mut samples = 0;
         let mut divergence = lp.init();
         let mut interrupted = false;
@@ -488,6 +462,57 @@ impl Simulation {
             k += 1;
         }
         Outcome { samples, divergence, interrupted }
+    }
+
+    /// The loop's state and buffers, sized for this simulation, at x(0).
+    fn make_loop(&mut self) -> Loop<'_> {
+        let plant = &self.plant;
+        let (n, nx) = (plant.n(), plant.nx());
+        assert_eq!(self.x0.len(), nx, "x0: expected 4n = {nx}, got {}", self.x0.len());
+        assert_eq!(self.controller.n(), n, "controller for n = {}, plant has n = {n}", self.controller.n());
+        assert_eq!(self.reference.n(), n, "reference for n = {}, plant has n = {n}", self.reference.n());
+        let layout = Record::layout(self.controller.as_ref(), plant);
+        let dist = self.disturbances.as_ref().filter(|d| !d.is_none());
+        let need_x_hat = dist.is_some_and(|d| fjm_plant::Channel::ALL.iter().any(|c| d.channel(*c).iter().any(Term::uses_tracking_error)));
+        Loop {
+            plant,
+            controller: self.controller.as_mut(),
+            reference: self.reference.as_mut(),
+            dist,
+            need_x_hat,
+            clock: self.clock,
+            ws: PlantWorkspace::new(plant),
+            rk: Rk4::new(nx),
+            x: self.x0.clone(),
+            z: vec![0.0; layout.internal_names.len()],
+            zdot: vec![0.0; layout.internal_names.len()],
+            u: vec![0.0; n],
+            u_applied: vec![0.0; n],
+            x_des: vec![0.0; nx],
+            xdot_des: vec![0.0; nx],
+            stage_des: vec![0.0; nx],
+            stage_dot: vec![0.0; nx],
+            x_hat: vec![0.0; nx],
+            nan_diag: vec![f64::NAN; layout.diagnostic_names.len()],
+            state_names: layout.state_names(),
+            layout,
+        }
+    }
+
+    /// The loop one control sample at a time (what `fjm bench SCENARIO` times): each
+    /// [`Stepper::step`] runs the stages of one sample of [`Simulation::run_into`] (without
+    /// collision checks) and starts again from x(0) after the last interval.
+    ///
+    /// # Errors
+    /// A non-finite initial controller state.
+    ///
+    /// # Panics
+    /// As [`Simulation::run`].
+    pub fn stepper(&mut self) -> Result<Stepper<'_>, Divergence> {
+        let x0 = self.x0.clone();
+        let mut lp = self.make_loop();
+        lp.init().map_or(Ok(()), Err)?;
+        Ok(Stepper { lp, x0, k: 0 })
     }
 }
 

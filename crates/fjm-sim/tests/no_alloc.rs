@@ -11,7 +11,7 @@ use fjm_sim::{Clock, Simulation};
 
 fjm_testkit::counting_allocator!();
 
-fn allocations(intervals: usize, controller: Box<dyn fjm_control::Controller>, ts: f64) -> usize {
+fn simulation(intervals: usize, controller: Box<dyn fjm_control::Controller>, ts: f64) -> Simulation {
     let m = planar2();
     let traj = LinkTrajectory::Signals {
         joints: vec![Signal::Sine { amplitude: 0.5, omega: 1.0, phase: 0.0, offset: 0.0 }, Signal::Constant { value: 0.3 }],
@@ -24,7 +24,7 @@ fn allocations(intervals: usize, controller: Box<dyn fjm_control::Controller>, t
     let (mut x0, mut xd0) = (vec![0.0; 8], vec![0.0; 8]);
     reference.sample(0.0, &mut x0, &mut xd0);
     x0[0] += 0.01;
-    let mut sim = Simulation {
+    Simulation {
         plant: m.clone(),
         nominal: m,
         reference,
@@ -32,7 +32,11 @@ fn allocations(intervals: usize, controller: Box<dyn fjm_control::Controller>, t
         disturbances: Some(d),
         x0,
         clock: Clock { ts, h: ts / 2.0, substeps: 2, intervals },
-    };
+    }
+}
+
+fn allocations(intervals: usize, controller: Box<dyn fjm_control::Controller>, ts: f64) -> usize {
+    let mut sim = simulation(intervals, controller, ts);
     let mut res = None;
     let n = fjm_testkit::alloc::allocations(|| res = Some(sim.run()));
     let res = res.unwrap();
@@ -57,4 +61,24 @@ fn the_loop_with_rafsmc_does_not_allocate_per_step() {
     };
     let (a, b) = (build(), build());
     assert_eq!(allocations(100, a, 1e-4), allocations(400, b, 1e-4));
+}
+
+#[test]
+fn the_stepper_and_its_plant_step_do_not_allocate() {
+    // 50 intervals, 300 steps: the stepper starts again from x(0) five times.
+    let mut sim = simulation(50, Box::new(MotorPd::new(2, 0.05, 2e-3)), 1e-3);
+    let x0 = sim.x0.clone();
+    let mut sink = fjm_sim::run::Thinned::new(sim.layout());
+    let mut st = sim.stepper().unwrap();
+    st.step(&mut sink).unwrap();
+    let n = fjm_testkit::alloc::allocations(|| {
+        for _ in 0..300 {
+            st.step(&mut sink).unwrap();
+        }
+        for k in 0..20 {
+            st.plant_step(k, &x0, &[0.1, -0.1]).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "the stepper allocated {n} times");
+    assert!(st.x().iter().all(|v| v.is_finite()));
 }
