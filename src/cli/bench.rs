@@ -43,14 +43,14 @@ pub struct BenchArgs {
     #[arg(long)]
     pub json: bool,
     /// Number of seeded random states cycled through (one pass over all per quantity and round).
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub states: u64,
     /// Number of timed passes over all the states, chunk by chunk (`--chunk`), every quantity
     /// once per chunk; the medians are over the rounds (passes × chunks). `--batches` is an alias.
-    #[arg(long, alias = "batches", default_value_t = 51, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, alias = "batches", default_value_t = 51, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub rounds: u64,
     /// States per round and quantity (the rounds cycle through the chunks of the states).
-    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub chunk: u64,
     /// Seed of the random states.
     #[arg(long, default_value_t = 1)]
