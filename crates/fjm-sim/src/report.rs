@@ -243,7 +243,7 @@ fn evaluate_built(loaded: &LoadedScenario, mut sim: Simulation) -> Result<Evalua
 
 /// The weights of the state error in the RAFSMC's convergence-time prediction: the motor
 /// components scaled by r with `consistent_units` (`None` for other controllers).
-fn prediction_scale(sc: &Scenario, layout: &Record) -> Option<Vec<f64>> {
+pub fn prediction_scale(sc: &Scenario, layout: &Record) -> Option<Vec<f64>> {
     let fjm_control::ControllerSpec::Rafsmc(cfg) = &sc.controller else { return None };
     let n = layout.n();
     Some(if cfg.consistent_units { fjm_plant::link_side_scales(&layout.reduction) } else { vec![1.0; 4 * n] })
