@@ -8,7 +8,8 @@ did before (or does by default) and runs it with the release binary:
   df_sign       Δf subtracted from α̈ where (56) adds it
   fault_alpha   the fault also entering α̈ (motor side only), which (56) leaves alone
   terms_fjm     sign(q) and ‖x̂‖ on [q, θm, q̇, θ̇m] instead of sign(α) and ‖x̂‖ on (55)
-  perturbation  the Table-2 row perturbing two parameters (mass with Jarm; both dampings)
+  perturbation  the Table-2 row perturbing two parameters (mass with Jarm; both dampings), or
+                the other damping (B_eq) alone
   no_freeze     (saturated run only) the adaptation not frozen while the input saturates
 
 Usage: python3 scripts/paper_deviations.py [--fjm target/release/fjm] [--out DIR]
@@ -41,6 +42,7 @@ def variants(stem, text):
         out.append(("mass row also scales Jarm", text.replace("link_mass_only_scale", "link_mass_scale")))
     if "link_damping_scale" in text:
         out.append(("damping row scales B_eq and B_arm", text.replace("link_damping_scale", "damping_scale")))
+        out.append(("damping row scales B_eq instead", text.replace("link_damping_scale", "motor_damping_scale")))
     if "freeze_when_saturated = true" in text:
         out.append(("no freezing while saturated", text.replace("freeze_when_saturated = true", "freeze_when_saturated = false")))
     for label, t in out[1:]:
