@@ -16,6 +16,7 @@ pub mod error;
 pub mod rafsmc;
 pub mod reference;
 pub mod sampled_check;
+pub mod sig_power;
 pub mod signals;
 pub mod spec;
 pub mod surface;
