@@ -9,6 +9,8 @@ use fjm_sim::Registry;
 
 pub mod analyze;
 pub mod bench;
+pub mod bench_rounds;
+pub mod bench_scenario;
 pub mod check;
 pub mod compare;
 pub mod dynamics;

@@ -26,6 +26,7 @@ use crate::controller::{Controller, ReferenceSample};
 use crate::coordinates::Coordinates;
 use crate::error::ControlError;
 use crate::sampled_check::LinearLaw;
+use crate::sig_power::sig_pow;
 use crate::signals::{EstimateKind, SignalLayout};
 use crate::surface::{design_surface, is_block_diagonal, smooth_loop_report, SmoothLoopReport, SurfaceSpec};
 
@@ -227,16 +228,6 @@ impl RafsmcConfig {
             }
         }
         Ok(())
-    }
-}
-
-/// `sig(v)^γ = |v|^γ sign(v)`.
-#[inline(always)]
-fn sig(v: f64, gamma: f64) -> f64 {
-    if v == 0.0 {
-        0.0
-    } else {
-        v.abs().powf(gamma).copysign(v)
     }
 }
 
@@ -503,9 +494,13 @@ impl Controller for Rafsmc {
         let (alpha, beta) = (z[nx], z[nx + 1]);
         // e = P T x̂;  ż = e + sig(e)^γ;  v = e + k z (so s = C v)
         error_into(cfg.coordinates, self.n, &self.t_scale, x, reference.x_des, self.e.as_mut_slice());
-        for (((&e, zd), v), &zk) in self.e.iter().zip(self.zdot_e.iter_mut()).zip(self.v.iter_mut()).zip(&z[..nx]) {
-            *zd = e + sig(e, cfg.gamma);
+        for ((&e, v), &zk) in self.e.iter().zip(self.v.iter_mut()).zip(&z[..nx]) {
             *v = e + cfg.k * zk;
+        }
+        // The 4n fractional powers in one batch (crate::sig_power: exp(γ ln|e|), vectorised).
+        sig_pow(self.e.as_slice(), cfg.gamma, self.zdot_e.as_mut_slice());
+        for (zd, e) in self.zdot_e.iter_mut().zip(self.e.iter()) {
+            *zd += e;
         }
         apply_c(&self.c_diag, &self.c, &self.v, &mut self.s);
         // w = C [P T (f_nom − ẋ_des) + k (e + sig(e)^γ)]
