@@ -94,7 +94,7 @@ impl SampleSink for RunSinks {
 
 /// Runs `fjm bench SCENARIO.toml`.
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    let loaded = super::run::load(Some(&args.urdf), None)?;
+    let loaded = super::run::load(Some(&args.urdf), None, &fjm_sim::Registry::builtin())?;
     let build = || loaded.build().map_err(|e| CliError::input(e.to_string()));
     let count = args.states as usize;
     // One simulation per timed part (each owns its controller, reference and buffers).
