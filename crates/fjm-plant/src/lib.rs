@@ -61,6 +61,7 @@ pub mod drive_file;
 pub mod drives;
 pub mod error;
 pub mod fjm_model;
+pub mod imex;
 pub mod integrate;
 pub mod linearize;
 pub mod perturbation;
@@ -74,6 +75,7 @@ pub use drive_file::{
 pub use drives::{Drive, DriveKind, Electrics, InputKind};
 pub use error::PlantError;
 pub use fjm_model::{FjmModel, Input, PlantWorkspace};
+pub use imex::{ImexTableau, SpringImex, ARK436, ARS443};
 pub use integrate::{
     simulate_open_loop, simulate_open_loop_with, AdaptiveOptions, AdaptiveStats, Diverged, DormandPrince, IntegrationError, Rk4, Trajectory,
 };

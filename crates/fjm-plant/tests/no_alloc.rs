@@ -1,10 +1,10 @@
 //! The hot calls do not allocate: `derivatives` (with and without disturbances), `drift`,
-//! `energy` and an RK4 step, counted by fjm-testkit's allocator (this thread only).
+//! `energy`, an RK4 step and a spring-implicit IMEX step (both pairs), counted by fjm-testkit's allocator (this thread only).
 
 mod common;
 
 use common::planar2;
-use fjm_plant::{Channel, DisturbanceInputs, Disturbances, PlantWorkspace, Rk4, Term};
+use fjm_plant::{Channel, DisturbanceInputs, Disturbances, PlantWorkspace, Rk4, SpringImex, Term, ARK436, ARS443};
 use fjm_testkit::alloc::allocations;
 
 fjm_testkit::counting_allocator!();
@@ -28,6 +28,8 @@ fn hot_calls_do_not_allocate() {
     let mut xdot = vec![0.0; 8];
     let mut x = x0.clone();
     let mut rk = Rk4::new(8);
+    let (mut im4, mut im3) = (SpringImex::new(&p, ARK436), SpringImex::new(&p, ARS443));
+    let mut ws2 = PlantWorkspace::new(&p);
 
     let n = allocations(|| {
         p.derivatives(&mut ws, 5.0, &x0, &u, &DisturbanceInputs::NONE, &mut xdot);
@@ -37,6 +39,11 @@ fn hot_calls_do_not_allocate() {
         let mut f = |t: f64, x: &[f64], xd: &mut [f64]| p.derivatives(&mut ws, t, x, &u, &dist, xd);
         for k in 0..10 {
             rk.step(&mut f, k as f64 * 1e-4, 1e-4, &mut x).unwrap();
+        }
+        let mut g = |t: f64, x: &[f64], xd: &mut [f64]| p.derivatives(&mut ws2, t, x, &u, &dist, xd);
+        for k in 0..10 {
+            im4.step(&p, &mut g, k as f64 * 1e-3, 1e-3, &mut x).unwrap();
+            im3.step(&p, &mut g, k as f64 * 1e-3, 1e-3, &mut x).unwrap();
         }
     });
     assert_eq!(n, 0, "hot calls allocated {n} times");
@@ -55,6 +62,8 @@ fn hot_calls_do_not_allocate_with_mimic_joints() {
     let mut xdot = vec![0.0; 4 * n];
     let mut x = x0.clone();
     let mut rk = Rk4::new(4 * n);
+    let mut im = SpringImex::new(&p, ARK436);
+    let mut ws2 = PlantWorkspace::new(&p);
     p.derivatives(&mut ws, 0.0, &x0, &u, &DisturbanceInputs::NONE, &mut xdot);
     // at the static equilibrium the link and motor accelerations vanish
     assert!(xdot.iter().all(|v| v.abs() < 1e-8), "{xdot:?}");
@@ -64,6 +73,10 @@ fn hot_calls_do_not_allocate_with_mimic_joints() {
         let mut f = |t: f64, x: &[f64], xd: &mut [f64]| p.derivatives(&mut ws, t, x, &u, &DisturbanceInputs::NONE, xd);
         for s in 0..10 {
             rk.step(&mut f, s as f64 * 1e-4, 1e-4, &mut x).unwrap();
+        }
+        let mut g = |t: f64, x: &[f64], xd: &mut [f64]| p.derivatives(&mut ws2, t, x, &u, &DisturbanceInputs::NONE, xd);
+        for s in 0..10 {
+            im.step(&p, &mut g, s as f64 * 1e-3, 1e-3, &mut x).unwrap();
         }
     });
     assert_eq!(k, 0, "hot calls allocated {k} times");

@@ -45,7 +45,7 @@ pub use precheck::{check_simulation, precheck, reference_configurations, Prechec
 pub use report::{
     evaluate, evaluate_metrics, evaluate_with_collision, execute, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary,
 };
-pub use run::{Clock, Divergence, Outcome, Record, RunResult, Sample, SampleSink, Simulation};
+pub use run::{Clock, Divergence, Integrator, Outcome, Record, RunResult, Sample, SampleSink, Simulation};
 pub use scenario::{
     InitialSpec, LoadedScenario, MetricsSpec, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Scenario,
     ScenarioError, Timing,

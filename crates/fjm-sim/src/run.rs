@@ -6,10 +6,11 @@
 //! x_des, ẋ_des = reference(t_k)
 //! u_k, ż_k     = controller(t_k, x(t_k), x_des, ẋ_des, z_k)        (record t_k, x, x_des, sat(u_k), diagnostics, z_k)
 //! z_{k+1}      = z_k + Ts ż_k                                       (the digital controller's update)
-//! x(t_{k+1})   = m RK4 steps of h = Ts/m of ẋ = f(t, x, sat(u_k), H(t, x, x̂))   (zero-order hold)
+//! x(t_{k+1})   = m steps of h = Ts/m of ẋ = f(t, x, sat(u_k), H(t, x, x̂))        (zero-order hold)
 //! ```
 //!
-//! with `x̂ = x − x_des(τ)` sampled at every RK4 stage time τ when a disturbance term depends
+//! by the plant integrator of [`Clock::integrator`] (RK4 or the spring-implicit IMEX step,
+//! docs/integrators.md), with `x̂ = x − x_des(τ)` sampled at every stage time τ when a disturbance term depends
 //! on it (`error_norm`). Each line is a stage of [`Simulation::run_into`]: `sample_reference`,
 //! `control`, `record`, `advance_internal`, `integrate_held`.
 //!
@@ -25,7 +26,8 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use fjm_control::{Controller, EstimateKind, Reference, ReferenceSample, SignalLayout};
-use fjm_plant::{DisturbanceInputs, Disturbances, FjmModel, IntegrationError, PlantWorkspace, Rk4, Term};
+use fjm_plant::{DisturbanceInputs, Disturbances, FjmModel, IntegrationError, PlantWorkspace, Rk4, SpringImex, Term};
+use serde::Deserialize;
 use serde::Serialize;
 
 use crate::collision::CollisionMonitor;
@@ -35,12 +37,64 @@ use crate::collision::CollisionMonitor;
 pub struct Clock {
     /// Control period Ts \[s\].
     pub ts: f64,
-    /// Plant (RK4) step h = Ts / substeps \[s\].
+    /// Plant step h = Ts / substeps \[s\].
     pub h: f64,
-    /// RK4 steps per control period.
+    /// Plant steps per control period.
     pub substeps: usize,
     /// Control intervals N; samples are recorded at k = 0 … N, so the run ends at N·Ts.
     pub intervals: usize,
+    /// The plant integrator.
+    pub integrator: Integrator,
+}
+
+/// The fixed-step plant integrator of a run (`[timing] integrator`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Classical RK4 ([`Rk4`]): 4 evaluations per step; explicit, so the step must resolve
+    /// the stiffest spring mode.
+    #[default]
+    Rk4,
+    /// The springs, viscous damping and kinematics implicit ([`SpringImex`]) with
+    /// ARK4(3)6L\[2\]SA: fourth order, 6 evaluations and one CRBA per step, L-stable in the
+    /// spring modes.
+    Imex4,
+    /// The same split with ARS(4,4,3): third order, 4 evaluations and one CRBA per step.
+    Imex3,
+}
+
+impl Integrator {
+    /// Right-hand-side evaluations per step (the IMEX step also runs one CRBA).
+    pub fn evaluations_per_step(self) -> usize {
+        match self {
+            Integrator::Rk4 => 4,
+            Integrator::Imex4 => fjm_plant::ARK436.evaluations(),
+            Integrator::Imex3 => fjm_plant::ARS443.evaluations(),
+        }
+    }
+
+    /// The name shown in run summaries: `RK4`, `IMEX4`, `IMEX3`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Integrator::Rk4 => "RK4",
+            Integrator::Imex4 => "IMEX4",
+            Integrator::Imex3 => "IMEX3",
+        }
+    }
+
+    /// Mass-matrix (CRBA) evaluations per step.
+    pub fn crba_per_step(self) -> usize {
+        match self {
+            Integrator::Rk4 => 0,
+            Integrator::Imex4 | Integrator::Imex3 => 1,
+        }
+    }
+}
+
+/// The integrator's state in a run.
+enum Stepper {
+    Rk4(Rk4),
+    Imex(Box<SpringImex>),
 }
 
 impl Clock {
@@ -447,7 +501,11 @@ impl Simulation {
             need_x_hat,
             clock: self.clock,
             ws: PlantWorkspace::new(plant),
-            rk: Rk4::new(nx),
+            rk: match self.clock.integrator {
+                Integrator::Rk4 => Stepper::Rk4(Rk4::new(nx)),
+                Integrator::Imex4 => Stepper::Imex(Box::new(SpringImex::new(plant, fjm_plant::ARK436))),
+                Integrator::Imex3 => Stepper::Imex(Box::new(SpringImex::new(plant, fjm_plant::ARS443))),
+            },
             x: self.x0.clone(),
             z: vec![0.0; layout.internal_names.len()],
             zdot: vec![0.0; layout.internal_names.len()],
@@ -510,7 +568,7 @@ struct Loop<'a> {
     need_x_hat: bool,
     clock: Clock,
     ws: PlantWorkspace,
-    rk: Rk4,
+    rk: Stepper,
     x: Vec<f64>,
     z: Vec<f64>,
     zdot: Vec<f64>,
@@ -571,7 +629,7 @@ impl Loop<'_> {
         self.non_finite_internal(self.clock.time(k + 1)).map_or(Ok(()), Err)
     }
 
-    /// x(t_{k+1}): m RK4 steps of h with the input held.
+    /// x(t_{k+1}): m plant steps of h with the input held.
     fn integrate_held(&mut self, k: usize) -> Result<(), Divergence> {
         let Loop { plant, reference, dist, need_x_hat, clock, ws, rk, x, u_applied, stage_des, stage_dot, x_hat, state_names, .. } = self;
         let (plant, dist, need_x_hat, clock) = (*plant, *dist, *need_x_hat, *clock);
@@ -589,7 +647,11 @@ impl Loop<'_> {
         };
         for j in 0..clock.substeps {
             let t0 = (k * clock.substeps + j) as f64 * clock.h;
-            if let Err(e) = rk.step(&mut f, t0, clock.h, x) {
+            let step = match rk {
+                Stepper::Rk4(rk) => rk.step(&mut f, t0, clock.h, x),
+                Stepper::Imex(im) => im.step(plant, &mut f, t0, clock.h, x),
+            };
+            if let Err(e) = step {
                 let (t, index) = match e {
                     IntegrationError::NonFinite { t, index } => (t, index),
                     _ => (t0 + clock.h, 0),

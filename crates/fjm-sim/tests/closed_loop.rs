@@ -29,7 +29,7 @@ fn start(m: &FjmModel) -> Vec<f64> {
 }
 
 fn clock(ts: f64, substeps: usize, intervals: usize) -> Clock {
-    Clock { ts, h: ts / substeps as f64, substeps, intervals }
+    Clock { ts, h: ts / substeps as f64, substeps, intervals, integrator: Default::default() }
 }
 
 #[test]

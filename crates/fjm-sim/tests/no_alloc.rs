@@ -31,7 +31,7 @@ fn allocations(intervals: usize, controller: Box<dyn fjm_control::Controller>, t
         controller,
         disturbances: Some(d),
         x0,
-        clock: Clock { ts, h: ts / 2.0, substeps: 2, intervals },
+        clock: Clock { ts, h: ts / 2.0, substeps: 2, intervals, integrator: Default::default() },
     };
     let mut res = None;
     let n = fjm_testkit::alloc::allocations(|| res = Some(sim.run()));

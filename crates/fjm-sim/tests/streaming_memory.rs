@@ -71,7 +71,7 @@ fn simulation(intervals: usize) -> Simulation {
         controller,
         disturbances: None,
         x0,
-        clock: Clock { ts, h: ts / 2.0, substeps: 2, intervals },
+        clock: Clock { ts, h: ts / 2.0, substeps: 2, intervals, integrator: Default::default() },
     }
 }
 

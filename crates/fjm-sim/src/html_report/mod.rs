@@ -438,9 +438,10 @@ fn header_html(loaded: &LoadedScenario, runs: &[ReportRun<'_>], notes: &[String]
     let c = &first.clock;
     let _ = writeln!(
         h,
-        "<tr><th>timing</th><td>{} s at {} Hz control, RK4 h = {:e} s, metrics after t ≥ {} s</td></tr>",
+        "<tr><th>timing</th><td>{} s at {} Hz control, {} h = {:e} s, metrics after t ≥ {} s</td></tr>",
         num(c.intervals as f64 * c.ts),
         num(1.0 / c.ts),
+        c.integrator.label(),
         c.h,
         first.metrics.transient
     );

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{invalid, ScenarioError};
 use super::validate::positive;
-use crate::run::Clock;
+use crate::run::{Clock, Integrator};
 
 /// `[robot]`: the URDF and the drive side file, relative to the scenario file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -154,15 +154,22 @@ pub struct Timing {
     pub duration: f64,
     /// Controller sample rate \[Hz\], > 0.
     pub control_rate: f64,
-    /// Fixed RK4 step of the plant \[s\]; ≤ the control period, which it must divide (to 1e-9
-    /// relative). Default: the control period.
+    /// Fixed step of the plant integrator \[s\]; ≤ the control period, which it must divide
+    /// (to 1e-9 relative). Default: the control period.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plant_step: Option<f64>,
+    /// The plant integrator: `rk4` (default), `imex4` or `imex3` (docs/integrators.md).
+    #[serde(default, skip_serializing_if = "is_rk4")]
+    pub integrator: Integrator,
     /// The work budget: the most RK4 steps (control samples × substeps) the run may take.
     /// Default [`MAX_PLANT_STEPS`]; a scenario over it is refused before it starts unless this
     /// raises it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_steps: Option<f64>,
+}
+
+fn is_rk4(i: &Integrator) -> bool {
+    *i == Integrator::Rk4
 }
 
 fn one() -> usize {
@@ -273,7 +280,7 @@ impl Timing {
                 ),
             ));
         }
-        Ok(Clock { ts, h: ts / m, substeps: m as usize, intervals: intervals as usize })
+        Ok(Clock { ts, h: ts / m, substeps: m as usize, intervals: intervals as usize, integrator: self.integrator })
     }
 }
 
