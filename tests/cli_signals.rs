@@ -6,12 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fjm-cli-signals-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
+use fjm_testkit::cli::{bin, fjm_in, scratch, stderr};
 
 /// A planar2 scenario long enough (100 s at 2 kHz) to be interrupted.
 fn scenario(dir: &Path) -> PathBuf {
@@ -58,9 +53,10 @@ fn temporaries(dir: &Path) -> Vec<PathBuf> {
 }
 
 fn interrupt(signal: &str) {
-    let dir = scratch(signal);
+    let dir = scratch(&format!("signals-{signal}"));
     let sc = scenario(&dir);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fjm"))
+    // Spawned (not fjm_in) so that the signal can be sent while it runs.
+    let mut child = Command::new(bin())
         .args(["run", sc.to_str().unwrap(), "--out", "res"])
         .current_dir(&dir)
         .stdout(Stdio::piped())
@@ -115,13 +111,12 @@ fn sigterm_keeps_the_partial_results_and_exits_130() {
 
 #[test]
 fn an_out_that_is_a_file_is_refused_before_any_work() {
-    let dir = scratch("outfile");
+    let dir = scratch("signals-outfile");
     let sc = scenario(&dir);
     std::fs::write(dir.join("res"), "x").unwrap();
     let start = Instant::now();
-    let out =
-        Command::new(env!("CARGO_BIN_EXE_fjm")).args(["run", sc.to_str().unwrap(), "--out", "res"]).current_dir(&dir).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
+    let out = fjm_in(&dir, &["run", sc.to_str().unwrap(), "--out", "res"]);
+    let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("--out") && err.contains("is a file"), "{err}");

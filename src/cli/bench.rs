@@ -254,7 +254,7 @@ pub fn states_file(model: &Model<f64>, states: &States) -> String {
 
 /// Runs `fjm bench`.
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    let robot = super::check::load_robot_with(&args.urdf, None, args.repair_inertia, args.mimic)?;
+    let robot = super::robot::load_robot_with(&args.urdf, None, args.repair_inertia, args.mimic)?;
     let model = &robot.model;
     let states = States::random(model.nv(), args.states as usize, args.seed);
     if let Some(path) = &args.dump_states {

@@ -18,8 +18,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use fjm_urdf::{Robot, UrdfError};
+use fjm_urdf::Robot;
 
+use super::robot::{load_drives, load_robot_with};
 use super::CliError;
 
 /// Arguments of `fjm check`.
@@ -57,27 +58,6 @@ pub struct CheckArgs {
     pub json: bool,
 }
 
-/// Loads a URDF, turning any error into a one-line bad-input error that names the file;
-/// filling missing `<inertial>` from collision shapes at `density` when given, and repairing impossible inertia tensors when `repair` (each repair is printed on stderr as
-/// `warning: …`).
-pub fn load_robot_with(path: &Path, density: Option<f64>, repair: bool, mimic: fjm_urdf::MimicMode) -> Result<Robot, CliError> {
-    if let Some(rho) = density {
-        if !(rho.is_finite() && rho > 0.0) {
-            return Err(CliError::input(format!("--inertia-from-geometry: density must be positive and finite, got {rho}")));
-        }
-    }
-    let fill = density.map(|rho| move |_: &str, c: &[fjm_urdf::LinkCollision]| fjm_collision::inertia_from_geometry(c, rho));
-    let options = fjm_urdf::LoadOptions { fill: fill.as_ref().map(|f| f as fjm_urdf::InertiaFill<'_>), repair_inertia: repair, mimic };
-    let robot = fjm_urdf::load_urdf_with(path, options).map_err(|e| match e {
-        UrdfError::Io { .. } => CliError::input(e.to_string()),
-        e => CliError::input(format!("{}: {e}", path.display())),
-    })?;
-    for r in &robot.repaired_inertia {
-        eprintln!("warning: {}: {r}", path.display());
-    }
-    Ok(robot)
-}
-
 /// Runs `fjm check`.
 pub fn run(args: &CheckArgs) -> Result<(), CliError> {
     let robot = load_robot_with(&args.urdf, args.inertia_from_geometry, args.repair_inertia, args.mimic)?;
@@ -97,7 +77,7 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
             "joints": robot.model.joint_names(),
         });
         if let Some(drives) = &args.drives {
-            let rep = super::robot::load_drives(&robot, drives)?;
+            let rep = load_drives(&robot, drives)?;
             fjm_plant::FjmModel::new(robot.model.clone(), rep.drives).map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
             v["drives"] = serde_json::json!(drives.display().to_string());
         }
@@ -109,7 +89,7 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
     }
     let clearance = q.as_ref().zip(report.as_ref()).map(|(q, r)| r.text(q));
     if let Some(drives) = &args.drives {
-        let report = super::robot::load_drives(&robot, drives)?;
+        let report = load_drives(&robot, drives)?;
         let sources = report.limit_sources.clone();
         let model = fjm_plant::FjmModel::new(robot.model.clone(), report.drives)
             .map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;

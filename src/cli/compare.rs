@@ -27,7 +27,7 @@ use fjm_sim::output::{atomic_write, csv_field, fmt_f64, write_json};
 use fjm_sim::plot::{plot_compare, CompareRun};
 use fjm_sim::{execute, ControllerTables, ExecuteOptions, RunReport, Scenario, Status, CONTROLLER_NAMES};
 
-use super::run::{load, sim_error, stop_flag, INTERRUPTED};
+use super::common::{load, sim_error, stop_flag, INTERRUPTED};
 use super::CliError;
 use fjm_sim::metrics::format_optional_metric as num;
 

@@ -16,7 +16,7 @@ use fjm_dynamics::{aba, bias, coriolis_matrix, crba, gravity, rnea, Workspace};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use super::check::load_robot_with;
+use super::robot::load_robot_with;
 use super::{expect_len, parse_vector, CliError};
 
 /// Arguments of `fjm dynamics`.

@@ -3,6 +3,7 @@
 pub mod analyze;
 pub mod bench;
 pub mod check;
+pub mod common;
 pub mod compare;
 pub mod dynamics;
 pub mod merge;

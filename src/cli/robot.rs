@@ -1,11 +1,12 @@
-//! Loading a URDF together with its drive side file into the flexible-joint model.
+//! Loading a URDF (with the CLI's inertia options) and its drive side file into the
+//! flexible-joint model: the one loading module every subcommand uses (none reaches into
+//! another subcommand's file).
 
 use std::path::Path;
 
 use fjm_plant::{load_drive_file_with_mimics, DriveFileReport, DriveHint, FjmModel, MimicFollower};
-use fjm_urdf::Robot;
+use fjm_urdf::{Robot, UrdfError};
 
-use super::check::load_robot_with;
 use super::CliError;
 
 /// The URDF's drive hints in the plant's terms.
@@ -31,4 +32,25 @@ pub fn load_fjm(urdf: &Path, drives: &Path, repair: bool, mimic: fjm_urdf::Mimic
     let d = load_drives(&robot, drives)?.drives;
     let model = FjmModel::new(robot.model.clone(), d).map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
     Ok((robot, model))
+}
+
+/// Loads a URDF, turning any error into a one-line bad-input error that names the file;
+/// filling missing `<inertial>` from collision shapes at `density` when given, and repairing impossible inertia tensors when `repair` (each repair is printed on stderr as
+/// `warning: …`).
+pub fn load_robot_with(path: &Path, density: Option<f64>, repair: bool, mimic: fjm_urdf::MimicMode) -> Result<Robot, CliError> {
+    if let Some(rho) = density {
+        if !(rho.is_finite() && rho > 0.0) {
+            return Err(CliError::input(format!("--inertia-from-geometry: density must be positive and finite, got {rho}")));
+        }
+    }
+    let fill = density.map(|rho| move |_: &str, c: &[fjm_urdf::LinkCollision]| fjm_collision::inertia_from_geometry(c, rho));
+    let options = fjm_urdf::LoadOptions { fill: fill.as_ref().map(|f| f as fjm_urdf::InertiaFill<'_>), repair_inertia: repair, mimic };
+    let robot = fjm_urdf::load_urdf_with(path, options).map_err(|e| match e {
+        UrdfError::Io { .. } => CliError::input(e.to_string()),
+        e => CliError::input(format!("{}: {e}", path.display())),
+    })?;
+    for r in &robot.repaired_inertia {
+        eprintln!("warning: {}: {r}", path.display());
+    }
+    Ok(robot)
 }

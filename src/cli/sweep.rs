@@ -18,7 +18,7 @@ use fjm_sim::output::{atomic_write, check_out_dir, write_json};
 use fjm_sim::sweep::{header, run_points, summarize, to_csv, Manifest};
 use fjm_sim::{Shard, SweepError, SweepMode, SweepParam, SweepPlan};
 
-use super::run::load;
+use super::common::load;
 use super::CliError;
 /// Arguments of `fjm sweep`.
 #[derive(Args, Debug, Clone)]
