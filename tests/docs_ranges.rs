@@ -106,7 +106,7 @@ fn the_flag_ranges_behave_as_documented() {
     let drives = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/planar2/planar2.drives.toml").display().to_string();
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/planar2_tracking.toml").display().to_string();
     let rows = table(&doc("scenario-format.md"), "flags");
-    assert_eq!(rows.len(), 5);
+    assert_eq!(rows.len(), 6);
     for r in rows {
         let flag_cell = unquote(r[0].split(" [").next().unwrap().split(" (").next().unwrap());
         let mut words = flag_cell.split_whitespace();
