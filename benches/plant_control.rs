@@ -13,7 +13,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use fjm_control::{build_controller, ConsistentReference, ControllerSpec, LinkTrajectory, Reference, ReferenceSample, Signal};
 use fjm_dynamics::random::{random_model, SplitMix64, Topology};
 use fjm_dynamics::{aba, Workspace};
-use fjm_plant::{load_drive_file, DisturbanceInputs, Drive, DriveHint, FjmModel, PlantWorkspace, Rk4};
+use fjm_plant::{DisturbanceInputs, Drive, FjmModel, PlantWorkspace, Rk4};
 
 const STATES: usize = 1000;
 
@@ -21,11 +21,10 @@ fn systems() -> Vec<(String, FjmModel)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut out = Vec::new();
     for robot in ["planar2", "ur5", "panda"] {
-        let r = fjm_urdf::load_urdf(&root.join(format!("robots/{robot}/{robot}.urdf"))).expect("shipped robot");
-        let hints: Vec<DriveHint> = r.drive_hints.to_vec();
-        let d = load_drive_file(root.join(format!("robots/{robot}/{robot}.drives.toml")), r.model.joint_names(), &hints)
-            .expect("shipped drives");
-        out.push((robot.to_string(), FjmModel::new(r.model, d).expect("drives match")));
+        let dir = root.join(format!("robots/{robot}"));
+        let r = fjm_sim::load_plant(&dir.join(format!("{robot}.urdf")), &dir.join(format!("{robot}.drives.toml")), Default::default())
+            .expect("shipped robot and drives");
+        out.push((robot.to_string(), r.plant));
     }
     for n in [2usize, 7, 64] {
         let m = random_model(n, 100 + n as u64, Topology::Chain, false);

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use fjm::dynamics::random::SplitMix64;
 use fjm::dynamics::{aba, coriolis_matrix, crba, gravity, rnea, Workspace};
-use fjm::plant::{load_drive_file, DisturbanceInputs, DriveHint, FjmModel, PlantWorkspace};
+use fjm::plant::{DisturbanceInputs, FjmModel, PlantWorkspace};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
 
@@ -17,10 +17,8 @@ fn repo(p: &str) -> PathBuf {
 /// the last component.
 fn load(robot: &str) -> FjmModel {
     let stem = robot.rsplit('/').next().unwrap_or(robot);
-    let r = fjm::urdf::load_urdf(&repo(&format!("robots/{robot}/{stem}.urdf"))).unwrap();
-    let hints: Vec<DriveHint> = r.drive_hints.to_vec();
-    let d = load_drive_file(repo(&format!("robots/{robot}/{stem}.drives.toml")), r.model.joint_names(), &hints).unwrap();
-    FjmModel::new(r.model, d).unwrap()
+    let urdf = repo(&format!("robots/{robot}/{stem}.urdf"));
+    fjm::sim::load_plant(&urdf, &repo(&format!("robots/{robot}/{stem}.drives.toml")), Default::default()).unwrap().plant
 }
 
 fn robots() -> Vec<String> {

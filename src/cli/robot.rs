@@ -4,21 +4,16 @@
 
 use std::path::Path;
 
-use fjm_plant::{load_drive_file_with_mimics, DriveFileReport, DriveHint, FjmModel, MimicFollower};
+use fjm_plant::{DriveFileReport, FjmModel};
+use fjm_sim::LoadError;
 use fjm_urdf::{Robot, UrdfError};
 
 use super::CliError;
 
-/// The URDF's drive hints in the plant's terms.
-pub fn drive_hints(robot: &Robot) -> Vec<DriveHint> {
-    robot.drive_hints.to_vec()
-}
-
 /// Reads the drive file for `robot`; its warnings (a placeholder gear ratio, …) are printed
 /// on stderr as `warning: …`.
 pub fn load_drives(robot: &Robot, drives: &Path) -> Result<DriveFileReport, CliError> {
-    let report = load_drive_file_with_mimics(drives, robot.model.joint_names(), &drive_hints(robot), &MimicFollower::of(&robot.model))
-        .map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
+    let report = fjm_sim::load_drives(robot, drives).map_err(|e| CliError::input(e.to_string()))?;
     for w in &report.warnings {
         eprintln!("warning: {}: {w}", drives.display());
     }
@@ -45,9 +40,9 @@ pub fn load_robot_with(path: &Path, density: Option<f64>, repair: bool, mimic: f
     }
     let fill = density.map(|rho| move |_: &str, c: &[fjm_urdf::LinkCollision]| fjm_collision::inertia_from_geometry(c, rho));
     let options = fjm_urdf::LoadOptions { fill: fill.as_ref().map(|f| f as fjm_urdf::InertiaFill<'_>), repair_inertia: repair, mimic };
-    let robot = fjm_urdf::load_urdf_with(path, options).map_err(|e| match e {
-        UrdfError::Io { .. } => CliError::input(e.to_string()),
-        e => CliError::input(format!("{}: {e}", path.display())),
+    let robot = fjm_sim::load_robot(path, options).map_err(|e| match e {
+        LoadError::Urdf { source: source @ UrdfError::Io { .. }, .. } => CliError::input(source.to_string()),
+        e => CliError::input(e.to_string()),
     })?;
     for r in &robot.repaired_inertia {
         eprintln!("warning: {}: {r}", path.display());

@@ -35,6 +35,7 @@ pub mod output;
 pub mod plot;
 pub mod precheck;
 pub mod report;
+pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
@@ -45,6 +46,7 @@ pub use precheck::{check_simulation, precheck, reference_configurations, Prechec
 pub use report::{
     evaluate, evaluate_metrics, evaluate_with_collision, execute, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary,
 };
+pub use robot::{load_drives, load_plant, load_robot, LoadError, LoadedRobot};
 pub use run::{Clock, Divergence, Integrator, Outcome, Record, RunResult, Sample, SampleSink, Simulation, Stepper};
 pub use scenario::{
     InitialSpec, LoadedScenario, MetricsSpec, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Scenario,

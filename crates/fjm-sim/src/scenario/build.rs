@@ -105,7 +105,10 @@ impl LoadedScenario {
             mimic: self.scenario.robot.mimic.mode(),
             ..Default::default()
         };
-        fjm_urdf::load_urdf_with(&urdf, options).map_err(|e| invalid("robot.urdf", format!("cannot load `{}`: {e}", urdf.display())))
+        crate::robot::load_robot(&urdf, options).map_err(|e| match e {
+            crate::LoadError::Urdf { source, .. } => invalid("robot.urdf", format!("cannot load `{}`: {source}", urdf.display())),
+            e => invalid("robot.urdf", e.to_string()),
+        })
     }
 
     /// What loading the robot and its drives has to say: repaired inertias
@@ -120,22 +123,26 @@ impl LoadedScenario {
             let urdf = self.urdf_path();
             let mut out: Vec<String> = robot.repaired_inertia.iter().map(|r| format!("{}: {r}", urdf.display())).collect();
             let drives_path = self.drives_path();
-            let followers = fjm_plant::MimicFollower::of(&robot.model);
-            let report = fjm_plant::load_drive_file_with_mimics(&drives_path, robot.model.joint_names(), &robot.drive_hints, &followers)
-                .map_err(|e| invalid("robot.drives", format!("`{}`: {e}", drives_path.display())))?;
+            let report = self.load_drives(&robot)?;
             out.extend(report.warnings.iter().map(|w| format!("{}: {w}", drives_path.display())));
             Ok(out)
         };
         inner().map_err(|e| self.context(e))
     }
 
+    /// The drive file for `robot` (`robot.drives` on error).
+    fn load_drives(&self, robot: &fjm_urdf::Robot) -> Result<fjm_plant::DriveFileReport, ScenarioError> {
+        let drives_path = self.drives_path();
+        crate::robot::load_drives(robot, &drives_path).map_err(|e| match e {
+            crate::LoadError::Drives { source, .. } => invalid("robot.drives", format!("`{}`: {source}", drives_path.display())),
+            e => invalid("robot.drives", e.to_string()),
+        })
+    }
+
     fn nominal_model_inner(&self) -> Result<FjmModel, ScenarioError> {
         let robot = self.load_robot()?;
         let drives_path = self.drives_path();
-        let followers = fjm_plant::MimicFollower::of(&robot.model);
-        let mut drives = fjm_plant::load_drive_file_with_mimics(&drives_path, robot.model.joint_names(), &robot.drive_hints, &followers)
-            .map(|r| r.drives)
-            .map_err(|e| invalid("robot.drives", format!("`{}`: {e}", drives_path.display())))?;
+        let mut drives = self.load_drives(&robot)?.drives;
         let n = robot.model.nv();
         if let Some(l) = &self.scenario.plant.input_limit {
             let v = l.values(n).map_err(|r| invalid("plant.input_limit", r))?;
