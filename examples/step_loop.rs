@@ -13,6 +13,7 @@ use std::path::Path;
 
 use fjm_control::{build_controller, ConsistentReference, ControllerSpec, LinkTrajectory, Reference, ReferenceSample, Signal};
 use fjm_plant::{DisturbanceInputs, FjmModel, MimicFollower, PlantWorkspace, Rk4};
+use fjm_sim::run::Integrator;
 use fjm_sim::{Clock, Simulation};
 
 fn main() -> Result<(), Box<dyn Error>> {
@@ -85,7 +86,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         controller: make_controller()?,
         disturbances: None,
         x0,
-        clock: Clock { ts, h, substeps, intervals },
+        clock: Clock { ts, h, substeps, intervals, integrator: Integrator::Rk4 },
     };
     let record = sim.run().into_result()?;
     assert_eq!(record.len(), samples.len());

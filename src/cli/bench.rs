@@ -247,7 +247,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if super::bench_scenario::is_scenario(&args.urdf) {
         return super::bench_scenario::run(args);
     }
-    let robot = super::check::load_robot_with(&args.urdf, None, args.repair_inertia, args.mimic)?;
+    let robot = super::robot::load_robot_with(&args.urdf, None, args.repair_inertia, args.mimic)?;
     let model = &robot.model;
     let states = States::random(model.nv(), args.states as usize, args.seed);
     if let Some(path) = &args.dump_states {

@@ -12,6 +12,7 @@ pub mod bench;
 pub mod bench_rounds;
 pub mod bench_scenario;
 pub mod check;
+pub mod common;
 pub mod compare;
 pub mod dynamics;
 pub mod merge;

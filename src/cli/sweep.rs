@@ -21,7 +21,7 @@ use fjm_sim::output::{atomic_write, check_out_dir, write_json};
 use fjm_sim::sweep::{header, run_points_until, summarize, to_csv, Manifest};
 use fjm_sim::{Shard, SweepError, SweepMode, SweepParam, SweepPlan};
 
-use super::run::{load, stop_flag, INTERRUPTED};
+use super::common::{load, stop_flag, INTERRUPTED};
 use super::CliError;
 /// Arguments of `fjm sweep`.
 #[derive(Args, Debug, Clone)]

@@ -37,6 +37,7 @@ pub mod plot;
 pub mod precheck;
 pub mod registry;
 pub mod report;
+pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
@@ -49,7 +50,8 @@ pub use report::{
     evaluate, evaluate_metrics, evaluate_with_collision, execute, execute_with, Evaluation, ExecuteOptions, RunReport, SimError, Status,
     Summary,
 };
-pub use run::{Clock, Divergence, Outcome, Record, RunResult, Sample, SampleSink, Simulation, Stepper};
+pub use robot::{load_drives, load_plant, load_robot, LoadError, LoadedRobot};
+pub use run::{Clock, Divergence, Integrator, Outcome, Record, RunResult, Sample, SampleSink, Simulation, Stepper};
 pub use scenario::{
     InitialSpec, LoadedScenario, MetricsSpec, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Scenario,
     ScenarioError, Timing,

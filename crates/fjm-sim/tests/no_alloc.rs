@@ -31,7 +31,7 @@ fn simulation(intervals: usize, controller: Box<dyn fjm_control::Controller>, ts
         controller,
         disturbances: Some(d),
         x0,
-        clock: Clock { ts, h: ts / 2.0, substeps: 2, intervals },
+        clock: Clock { ts, h: ts / 2.0, substeps: 2, intervals, integrator: Default::default() },
     }
 }
 
