@@ -18,6 +18,7 @@ mod errors;
 mod plant;
 mod robot;
 mod run;
+mod user_controller;
 
 /// The module `fjm._fjm`.
 #[pymodule]

@@ -8,7 +8,7 @@ use std::time::Duration;
 use fjm_sim::output::{trajectory_header, write_json, write_trajectory};
 use fjm_sim::plot::plot_run;
 use fjm_sim::sweep::{header, run_points, set_path, ParamValues, SweepMode, SweepParam, SweepPlan};
-use fjm_sim::{execute, ExecuteOptions, LoadedScenario, Record, Scenario, SimError, Status, Summary};
+use fjm_sim::{execute, execute_with, ExecuteOptions, LoadedScenario, Record, Scenario, SimError, Status, Summary};
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
@@ -103,7 +103,8 @@ fn run_interruptible<T: Send>(py: Python<'_>, stop: &AtomicBool, work: impl FnOn
 
 /// Runs a scenario; the Python wrapper `fjm.run` documents the arguments.
 #[pyfunction]
-#[pyo3(name = "_run", signature = (scenario, overrides = None, *, out = None, plots = false, force = false, base_dir = None))]
+#[pyo3(name = "_run", signature = (scenario, overrides = None, *, out = None, plots = false, force = false, base_dir = None, controller = None))]
+#[allow(clippy::too_many_arguments)] // the keyword arguments of fjm.run
 pub fn run_scenario(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
@@ -112,6 +113,7 @@ pub fn run_scenario(
     plots: bool,
     force: bool,
     base_dir: Option<PathBuf>,
+    controller: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<RunData> {
     let mut loaded = load(scenario, base_dir)?;
     if let Some(o) = overrides {
@@ -128,7 +130,25 @@ pub fn run_scenario(
     let stop = Arc::new(AtomicBool::new(false));
     let opts =
         ExecuteOptions { out_dir: dir, plots: Some(plots && out.is_some()), force, report: Some(false), stop: Some(Arc::clone(&stop)) };
-    let report = run_interruptible(py, &stop, || execute(&loaded, &opts))?.map_err(|e| match e {
+    // A Python controller runs on the worker thread of run_interruptible, taking the GIL for
+    // each `compute` (the waiting thread releases it between its signal checks).
+    let failure = crate::user_controller::Failure::default();
+    let ctrl = match controller {
+        None => None,
+        Some(obj) => {
+            let n = loaded.nominal_model().map_err(|e| ScenarioError::new_err(line(e)))?.n();
+            Some(crate::user_controller::PyController::new(obj, n, failure.clone())?)
+        }
+    };
+    let (l, o) = (&loaded, &opts);
+    let result = run_interruptible(py, &stop, move || match ctrl {
+        None => execute(l, o),
+        Some(c) => execute_with(l, move |_| Ok(Box::new(c)), o),
+    })?;
+    if let Some(e) = failure.lock().unwrap_or_else(|p| p.into_inner()).take() {
+        return Err(e);
+    }
+    let report = result.map_err(|e| match e {
         SimError::Scenario(e) => ScenarioError::new_err(line(e)),
         e @ SimError::Precheck(_) => PrecheckError::new_err(line(e)),
         other => Error::new_err(line(other)),

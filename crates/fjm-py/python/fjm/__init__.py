@@ -60,6 +60,7 @@ def run(
     force: bool = False,
     base_dir: Optional[Union[str, os.PathLike]] = None,
     raise_on_divergence: bool = True,
+    controller: Optional[Any] = None,
 ) -> RunResult:
     """Runs one scenario closed loop, as ``fjm run`` does, and returns its result.
 
@@ -72,6 +73,12 @@ def run(
     force: run even when the pre-run sampled-data check refuses the design.
     raise_on_divergence: a diverged run raises ``fjm.DivergedError`` whose ``.result`` holds
         the samples computed up to then (False: return the result, ``result.ok`` is False).
+    controller: a Python object run in fjm's loop instead of the scenario's ``[controller]``
+        (docs/python.md, "Your own controller"): ``compute(t, x, x_des, xdot_des) -> u``
+        once per control sample; with ``internal_names``, ``compute(t, x, x_des, xdot_des,
+        z) -> (u, zdot)`` and an optional ``init_internal(t0, x0, x_des, xdot_des) -> z0``;
+        ``name`` names it. The loop then holds the GIL. An exception it raises stops the
+        run and is re-raised.
 
     Raises ``fjm.ScenarioError`` (bad scenario, robot or drive file; the message names the
     key), ``fjm.PrecheckError`` (design refused), ``fjm.DivergedError``. The run itself
@@ -86,6 +93,7 @@ def run(
         plots=plots,
         force=force,
         base_dir=None if base_dir is None else os.fspath(base_dir),
+        controller=controller,
     )
     result = RunResult(data)
     if result.summary.get("status") == "interrupted":

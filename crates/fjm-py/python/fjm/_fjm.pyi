@@ -129,6 +129,7 @@ def _run(
     plots: bool = False,
     force: bool = False,
     base_dir: Optional[str] = None,
+    controller: Optional[Any] = None,
 ) -> RunData: ...
 
 def _sweep(
