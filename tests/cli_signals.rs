@@ -7,34 +7,16 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use fjm_testkit::cli::{bin, fjm_in, scratch, stderr};
+use fjm_testkit::scenario::write_short_planar2;
 
-/// A planar2 scenario long enough (100 s at 2 kHz) to be interrupted.
+/// The short planar2 scenario made long enough (100 s at 2 kHz) to be interrupted.
 fn scenario(dir: &Path) -> PathBuf {
-    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/planar2");
-    let s = format!(
-        r#"name = "long"
-[robot]
-urdf = "{u}"
-drives = "{d}"
-[reference]
-kind = "consistent"
-trajectory = {{ kind = "signals", joints = [{{ kind = "sine", amplitude = 0.5, omega = 1.0 }}, {{ kind = "sine", amplitude = 0.4, omega = 1.3 }}] }}
-[controller]
-kind = "rafsmc"
-[timing]
-duration = 100.0
-control_rate = 2000.0
-plant_step = 5e-4
-[output]
-decimate = 20
-plots = true
-"#,
-        u = robots.join("planar2.urdf").display(),
-        d = robots.join("planar2.drives.toml").display()
-    );
-    let p = dir.join("long.toml");
-    std::fs::write(&p, s).unwrap();
-    p
+    write_short_planar2(
+        dir,
+        "long.toml",
+        &[("duration = 0.2", "duration = 100.0"), ("decimate = 4", "decimate = 20"), ("plots = false", "plots = true")],
+        "",
+    )
 }
 
 /// Every path under `dir` whose name says it is temporary.

@@ -5,36 +5,12 @@
 use std::path::{Path, PathBuf};
 
 use fjm_testkit::cli::{assert_bad_input as assert_refused, fjm_in, scratch};
+use fjm_testkit::scenario::write_short_planar2;
 
-/// A planar2 scenario of `duration` s at 2 kHz, written to `dir/name`.
+/// The short planar2 scenario of `duration` s at 2 kHz, written to `dir/name`.
 fn scenario(dir: &Path, name: &str, duration: &str) -> PathBuf {
-    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/planar2");
-    let s = format!(
-        r#"name = "short"
-[robot]
-urdf = "{u}"
-drives = "{d}"
-[reference]
-kind = "consistent"
-trajectory = {{ kind = "signals", joints = [{{ kind = "sine", amplitude = 0.5, omega = 1.0 }}, {{ kind = "sine", amplitude = 0.4, omega = 1.3 }}] }}
-[initial]
-offset = [0.05, 0.05]
-[controller]
-kind = "rafsmc"
-[timing]
-duration = {duration}
-control_rate = 2000.0
-plant_step = 5e-4
-[output]
-plots = false
-transient = 0.01
-"#,
-        u = robots.join("planar2.urdf").display(),
-        d = robots.join("planar2.drives.toml").display()
-    );
-    let p = dir.join(name);
-    std::fs::write(&p, s).unwrap();
-    p
+    let duration = format!("duration = {duration}");
+    write_short_planar2(dir, name, &[("duration = 0.2", &duration), ("transient = 0.1", "transient = 0.01")], "")
 }
 
 fn sweep(dir: &Path, sc: &Path, out: &str, shard: &str) {

@@ -430,7 +430,7 @@ impl Rafsmc {
         (1.0 + self.cfg.mu * s0_norm / self.cfg.rho).ln() / self.cfg.mu
     }
 
-    /// The paper's (30), `T_e = ln(‖x̂(t1)‖^{1−γ} + 1) / (k (1 − γ))`. Design note §3.2: the
+    /// The paper's (30), `T_e = ln(‖x̂(t1)‖^{1−γ} + 1) / (k (1 − γ))`. docs/math.md §3 ("What the proofs give"): the
     /// convergence on the surface is in fact exponential; this is reported for comparison.
     pub fn predicted_error_time(&self, error_norm_at_reach: f64) -> f64 {
         let g = self.cfg.gamma;
