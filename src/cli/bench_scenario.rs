@@ -4,10 +4,11 @@
 //! * `aba` on the plant's rigid model (the unit of the ratios),
 //! * `reference`: the scenario's reference sampled at t_k,
 //! * `controller`: the scenario's controller with its gains at (t_k, x_k, z_k),
-//! * `plant_step`: one control period of the plant: the held RK4 steps (substeps of h) with
+//! * `plant_step`: one control period of the plant: the held steps of the scenario's
+//!   integrator (`[timing] integrator`: RK4 or IMEX; substeps of h) with
 //!   the scenario's disturbances, from x_k with the applied u_k,
 //! * `loop_step`: one whole sample of the loop (reference + controller + zero-order hold +
-//!   RK4 + disturbances + metrics + logging, as `fjm run` does it: the trajectory writer at
+//!   plant steps + disturbances + metrics + logging, as `fjm run` does it: the trajectory writer at
 //!   its decimation into `/dev/null`, the metrics, the plot trace and the report's thinned
 //!   record); it runs the scenario from x(0) and starts again at its end.
 //!
@@ -163,13 +164,14 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         }));
     }
     let header = format!(
-        "{} ({}): {} joints, {} at Ts = {:e} s, {} RK4 step(s) of h = {:e} s per sample",
+        "{} ({}): {} joints, {} at Ts = {:e} s, {} {} step(s) of h = {:e} s per sample",
         sc.name,
         args.urdf.display(),
         n,
         layout.controller,
         clock.ts,
         clock.substeps,
+        clock.integrator.label(),
         clock.h
     );
     let extra = vec![

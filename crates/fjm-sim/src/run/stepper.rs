@@ -10,8 +10,8 @@ pub struct Stepper<'a> {
 }
 
 impl Stepper<'_> {
-    /// One whole sample k: reference, controller, sink, internal update, the held RK4 steps
-    /// (with the disturbances); after the last interval the next call starts again at x(0).
+    /// One whole sample k: reference, controller, sink, internal update, the held plant steps of
+    /// the scenario's integrator (with the disturbances); after the last interval the next call starts again at x(0).
     /// Does not allocate (besides what the sink does).
     ///
     /// # Errors
@@ -42,7 +42,7 @@ impl Stepper<'_> {
         let _ = self.lp.init();
     }
 
-    /// The plant part of sample k alone: the held RK4 steps from `x` with the applied input
+    /// The plant part of sample k alone: the held plant steps from `x` with the applied input
     /// `u` (and the disturbances); the result is [`Stepper::x`]. Does not allocate.
     ///
     /// # Errors
