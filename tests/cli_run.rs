@@ -61,6 +61,48 @@ fn run_writes_trajectory_summary_and_a_table() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The first variable of a MAT-file fjm wrote (`t`, N × 1 doubles): (rows, cols, values).
+fn first_mat_variable(path: &Path) -> (i32, i32, Vec<f64>) {
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(b.starts_with(b"MATLAB 5.0 MAT-file") && &b[126..128] == b"IM", "a level-5 header");
+    let word = |at: usize| u32::from_le_bytes(b[at..at + 4].try_into().unwrap());
+    assert_eq!(word(128), 14, "miMATRIX");
+    // flags (16 bytes) at 136, dims tag at 152, rows and cols at 160, name `t` at 168 (16 bytes)
+    let (rows, cols) = (word(160) as i32, word(164) as i32);
+    assert_eq!(&b[168..177], &[1, 0, 0, 0, 1, 0, 0, 0, b't']);
+    assert_eq!(word(184), 9, "miDOUBLE");
+    let n = word(188) as usize / 8;
+    let values = (0..n).map(|i| f64::from_le_bytes(b[192 + 8 * i..200 + 8 * i].try_into().unwrap())).collect();
+    (rows, cols, values)
+}
+
+#[test]
+fn mat_writes_results_mat_with_the_rows_of_trajectory_csv_even_when_the_run_diverges() {
+    let dir = scratch("mat");
+    let sc = scenario(&dir, "s.toml", &[], "");
+    let o = fjm_in(&dir, &["run", sc.to_str().unwrap(), "--out", "res", "--quiet", "--no-plots", "--no-report", "--mat"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let (_, rows) = csv(&dir.join("res/trajectory.csv"));
+    let (r, c, t) = first_mat_variable(&dir.join("res/results.mat"));
+    assert_eq!((r as usize, c), (rows.len(), 1));
+    let csv_t: Vec<f64> = rows.iter().map(|row| row[0].parse().unwrap()).collect();
+    assert_eq!(t, csv_t);
+    assert_eq!(json(&dir.join("res/summary.json"))["files"], serde_json::json!(["trajectory.csv", "results.mat", "summary.json"]));
+    // without --mat there is none
+    let o = fjm_in(&dir, &["run", sc.to_str().unwrap(), "--out", "plain", "--quiet", "--no-plots", "--no-report"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!dir.join("plain/results.mat").exists());
+    // a diverging run writes the rows up to its failure
+    let sc =
+        scenario(&dir, "d.toml", &[], "[disturbances]\nlink_uncertainty = [{ kind = \"state_norm\", c = -1e9 }, { kind = \"zero\" }]\n");
+    let o = fjm_in(&dir, &["run", sc.to_str().unwrap(), "--out", "div", "--quiet", "--no-plots", "--no-report", "--mat"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let (_, rows) = csv(&dir.join("div/trajectory.csv"));
+    let (r, _, t) = first_mat_variable(&dir.join("div/results.mat"));
+    assert!(r > 0 && r as usize == rows.len() && t.last() == rows.last().map(|row| row[0].parse::<f64>().unwrap()).as_ref());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn unknown_key_exits_2_with_key_and_line() {
     let dir = scratch("unknown");

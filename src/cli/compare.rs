@@ -11,7 +11,8 @@
 //! The table, `compare.csv` and `compare.json` say which (`gains`: `scenario`,
 //! `[controllers.<name>]`, `defaults`). A name given twice or unknown is bad input.
 //!
-//! Writes `DIR/<controller>/` (trajectory.csv, summary.json) per controller, and in `DIR`
+//! Writes `DIR/<controller>/` (trajectory.csv, summary.json; results.mat with `--mat`) per
+//! controller, and in `DIR`
 //! `compare.csv`, `compare.json`, `report.html` (the controllers side by side, docs/report.md)
 //! and `compare_errors.{png,svg}`, `compare_input.{png,svg}`
 //! (a diverged run is drawn up to its divergence and marked; the axes are set by the others).
@@ -57,6 +58,9 @@ pub struct CompareArgs {
     /// Run even when the pre-run sampled-data check refuses a controller design.
     #[arg(long)]
     pub force: bool,
+    /// Also write results.mat (MATLAB) in each controller's directory (docs/matlab.md).
+    #[arg(long)]
+    pub mat: bool,
     /// The work budget of each run: the most RK4 steps it may take (overrides
     /// `timing.max_steps`; default 1e9).
     #[arg(long, value_name = "STEPS", value_parser = super::numbers::max_steps)]
@@ -141,6 +145,8 @@ pub fn run(args: &CompareArgs, registry: &Arc<Registry>) -> Result<(), CliError>
                 force: args.force,
                 stop: stop.clone(),
                 report: args.no_report.then_some(false),
+                mat: args.mat,
+                all_samples: false,
             },
         )
         .map_err(|e| {

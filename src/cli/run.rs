@@ -3,7 +3,7 @@
 //! Without a file it runs the embedded default, `scenarios/planar2_tracking.toml` (design
 //! note §3.2 case 1), with its robot paths resolved in this repository. Results go to `DIR`
 //! (default `out/<scenario name>/`): `trajectory.csv`, `summary.json`, the plots and `report.html`
-//! (docs/report.md). Exit 0 on
+//! (docs/report.md), with `--mat` also `results.mat` (docs/matlab.md). Exit 0 on
 //! success, 2 for a bad scenario or an `--out` that is a file or not writable (nothing runs),
 //! 1 when the run diverges (the results computed up to then are written, `summary.json` says
 //! `"status": "diverged"`), 130 when SIGINT or SIGTERM stops it (at the next sample; the
@@ -42,6 +42,10 @@ pub struct RunArgs {
     /// Run even when the pre-run sampled-data check refuses the controller design.
     #[arg(long)]
     pub force: bool,
+    /// Also write results.mat (MATLAB): the rows of trajectory.csv as named variables and the
+    /// summary as a struct (docs/matlab.md).
+    #[arg(long)]
+    pub mat: bool,
     /// The work budget: the most RK4 steps the run may take (overrides `timing.max_steps`;
     /// default 1e9).
     #[arg(long, value_name = "STEPS", value_parser = super::numbers::max_steps)]
@@ -159,6 +163,8 @@ pub fn run(args: &RunArgs, registry: &Arc<Registry>) -> Result<(), CliError> {
         force: args.force,
         stop: stop_flag(),
         report: args.no_report.then_some(false),
+        mat: args.mat,
+        all_samples: false,
     };
     let report = execute(&loaded, &opts).map_err(sim_error)?;
     let s = &report.summary;

@@ -2,14 +2,16 @@
 
 use std::path::PathBuf;
 
-use fjm_plant::{linearize, linearize_exact, parse_drive_file_report, DisturbanceInputs, DriveHint, FjmModel, PlantWorkspace, Rk4};
+use fjm_plant::{
+    linearize, linearize_exact, parse_drive_file_with_mimics, DisturbanceInputs, DriveHint, FjmModel, MimicFollower, PlantWorkspace, Rk4,
+};
 use numpy::{Complex64, PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::arrays::{eval, matrix, rows, vec1, ArrayArg};
 use crate::errors::{line, value, DriveFileError, Error};
-use crate::robot::{load, scalar_or_array, Robot};
+use crate::robot::{load, mimic_mode, scalar_or_array, Robot};
 
 /// Two arrays returned together.
 type Pair<'py, A> = (Bound<'py, A>, Bound<'py, A>);
@@ -31,8 +33,10 @@ fn load_plant(robot: &fjm_urdf::Robot, drives: &Bound<'_, PyAny>) -> PyResult<(F
             (text, path.display().to_string())
         }
     };
-    let report =
-        parse_drive_file_report(&text, names, &hints(robot)).map_err(|e| DriveFileError::new_err(format!("{origin}: {}", line(e))))?;
+    // As fjm-sim's loader (`load_drives`): mimic followers have no drive of their own.
+    let followers = MimicFollower::of(&robot.model);
+    let report = parse_drive_file_with_mimics(&text, names, &hints(robot), &followers)
+        .map_err(|e| DriveFileError::new_err(format!("{origin}: {}", line(e))))?;
     let warnings = report.warnings.iter().map(|w| format!("{origin}: {w}")).collect();
     let model = FjmModel::new(robot.model.clone(), report.drives).map_err(|e| DriveFileError::new_err(format!("{origin}: {}", line(e))))?;
     Ok((model, warnings))
@@ -74,11 +78,14 @@ impl PlantScratch {
 impl Plant {
     /// Loads a URDF (path or XML text) and its drive side file (path or TOML text).
     ///
-    /// Raises `fjm.UrdfError` or `fjm.DriveFileError` naming the file and the culprit.
+    /// `mimic="follow"` (default): mimic joints follow their leader and have no drive of
+    /// their own (a drive-file table naming one is refused); `"independent"`: they are
+    /// degrees of freedom with drives, as `--mimic independent` in the CLI. Raises
+    /// `fjm.UrdfError` or `fjm.DriveFileError` naming the file and the culprit.
     #[staticmethod]
-    #[pyo3(signature = (urdf, drives, *, repair_inertia = false))]
-    fn from_files(urdf: &Bound<'_, PyAny>, drives: &Bound<'_, PyAny>, repair_inertia: bool) -> PyResult<Self> {
-        let robot = load(urdf, repair_inertia)?;
+    #[pyo3(signature = (urdf, drives, *, repair_inertia = false, mimic = "follow"))]
+    fn from_files(urdf: &Bound<'_, PyAny>, drives: &Bound<'_, PyAny>, repair_inertia: bool, mimic: &str) -> PyResult<Self> {
+        let robot = load(urdf, repair_inertia, mimic_mode(mimic)?)?;
         let (model, mut warnings) = load_plant(&robot, drives)?;
         warnings.splice(0..0, robot.warnings.iter().cloned());
         let scratch = PlantScratch::new(&model);

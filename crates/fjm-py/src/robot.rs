@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use fjm_dynamics::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, rnea, Model, Transform, Workspace};
-use fjm_urdf::LoadOptions;
+use fjm_urdf::{LoadOptions, MimicMode};
 use nalgebra::DMatrix;
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
@@ -24,9 +24,14 @@ impl Scratch {
     }
 }
 
+/// The `mimic=` keyword: `"follow"` or `"independent"`.
+pub fn mimic_mode(mimic: &str) -> PyResult<MimicMode> {
+    mimic.parse().map_err(|e: String| value(format!("mimic: {e}")))
+}
+
 /// Loads a URDF from a path or from its text (a string starting with `<`).
-pub fn load(source: &Bound<'_, PyAny>, repair_inertia: bool) -> PyResult<fjm_urdf::Robot> {
-    let options = LoadOptions { repair_inertia, ..Default::default() };
+pub fn load(source: &Bound<'_, PyAny>, repair_inertia: bool, mimic: MimicMode) -> PyResult<fjm_urdf::Robot> {
+    let options = LoadOptions { repair_inertia, mimic, ..Default::default() };
     if let Ok(s) = source.cast::<PyString>() {
         let s = s.to_cow()?;
         if s.trim_start().starts_with('<') {
@@ -148,11 +153,14 @@ impl Robot {
     /// Loads a URDF from a path (str or os.PathLike) or from its XML text.
     ///
     /// `repair_inertia=True` replaces physically impossible inertia tensors by the nearest
-    /// consistent ones (listed in `warnings`). Raises `fjm.UrdfError` naming the culprit.
+    /// consistent ones (listed in `warnings`). `mimic="follow"` (default): mimic joints
+    /// follow their leader (one degree of freedom per group); `"independent"`: each is its own
+    /// degree of freedom (a warning says the constraint is not enforced; Pinocchio's
+    /// default). Raises `fjm.UrdfError` naming the culprit.
     #[staticmethod]
-    #[pyo3(signature = (path_or_text, *, repair_inertia = false))]
-    fn from_urdf(path_or_text: &Bound<'_, PyAny>, repair_inertia: bool) -> PyResult<Self> {
-        load(path_or_text, repair_inertia).map(Self::from_loaded)
+    #[pyo3(signature = (path_or_text, *, repair_inertia = false, mimic = "follow"))]
+    fn from_urdf(path_or_text: &Bound<'_, PyAny>, repair_inertia: bool, mimic: &str) -> PyResult<Self> {
+        load(path_or_text, repair_inertia, mimic_mode(mimic)?).map(Self::from_loaded)
     }
 
     /// Number of degrees of freedom (movable joints).

@@ -5,9 +5,10 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::Duration;
 
+use fjm_sim::mat::write_results_mat;
 use fjm_sim::output::{trajectory_header, write_json, write_trajectory};
 use fjm_sim::plot::plot_run;
-use fjm_sim::sweep::{header, run_points, set_path, ParamValues, SweepMode, SweepParam, SweepPlan};
+use fjm_sim::sweep::{header, run_points_until, set_path, ParamValues, SweepMode, SweepParam, SweepPlan};
 use fjm_sim::{execute, execute_with, ExecuteOptions, LoadedScenario, Record, Scenario, SimError, Status, Summary};
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
@@ -128,8 +129,15 @@ pub fn run_scenario(
         }
     };
     let stop = Arc::new(AtomicBool::new(false));
-    let opts =
-        ExecuteOptions { out_dir: dir, plots: Some(plots && out.is_some()), force, report: Some(false), stop: Some(Arc::clone(&stop)) };
+    let opts = ExecuteOptions {
+        out_dir: dir,
+        plots: Some(plots && out.is_some()),
+        force,
+        report: Some(false),
+        stop: Some(Arc::clone(&stop)),
+        mat: false,
+        all_samples: true,
+    };
     // A Python controller runs on the worker thread of run_interruptible, taking the GIL for
     // each `compute` (the waiting thread releases it between its signal checks).
     let failure = crate::user_controller::Failure::default();
@@ -291,17 +299,36 @@ impl RunData {
 
     /// Writes `trajectory.csv` (decimated as `[output] decimate` says), `summary.json` and,
     /// with `plots=True`, the plots into `dir` (created); returns the paths written.
-    #[pyo3(signature = (dir, *, plots = false))]
-    fn save(&self, py: Python<'_>, dir: PathBuf, plots: bool) -> PyResult<Vec<PathBuf>> {
-        py.detach(|| self.save_inner(&dir, plots)).map_err(Error::new_err)
+    /// `mat=True` also writes `results.mat` as `fjm run --mat` does.
+    #[pyo3(signature = (dir, *, plots = false, mat = false))]
+    fn save(&self, py: Python<'_>, dir: PathBuf, plots: bool, mat: bool) -> PyResult<Vec<PathBuf>> {
+        py.detach(|| self.save_inner(&dir, plots, mat)).map_err(Error::new_err)
+    }
+
+    /// Writes a MATLAB file (MAT level 5) of every `decimate`-th sample and the last (1: all
+    /// of them) with fjm-sim's writer, the one `fjm run --mat` uses; returns the path.
+    #[pyo3(signature = (path, *, decimate = 1))]
+    fn save_mat(&self, py: Python<'_>, path: PathBuf, decimate: usize) -> PyResult<PathBuf> {
+        if decimate == 0 {
+            return Err(crate::errors::value("decimate: must be at least 1"));
+        }
+        py.detach(|| write_results_mat(&path, &self.record, decimate, &self.summary))
+            .map_err(|e| Error::new_err(format!("cannot write results: {e}")))?;
+        Ok(path)
     }
 }
 
 impl RunData {
-    fn save_inner(&self, dir: &Path, plots: bool) -> Result<Vec<PathBuf>, String> {
+    fn save_inner(&self, dir: &Path, plots: bool, mat: bool) -> Result<Vec<PathBuf>, String> {
         let io = |e: std::io::Error| format!("cannot write results: {}: {e}", dir.display());
         std::fs::create_dir_all(dir).map_err(io)?;
-        let mut files = vec![write_trajectory(dir, &self.record, self.summary.scenario.output.decimate).map_err(io)?];
+        let decimate = self.summary.scenario.output.decimate;
+        let mut files = vec![write_trajectory(dir, &self.record, decimate).map_err(io)?];
+        if mat {
+            let path = dir.join(fjm_sim::MAT_FILE);
+            write_results_mat(&path, &self.record, decimate, &self.summary).map_err(io)?;
+            files.push(path);
+        }
         if plots {
             files.extend(plot_run(dir, &self.record, &self.summary.name).map_err(line)?);
         }
@@ -312,7 +339,9 @@ impl RunData {
     }
 }
 
-/// Runs a sweep (as `fjm sweep`): the CSV header and one row of text fields per run.
+/// Runs a sweep (as `fjm sweep`): the CSV header, one row of text fields per run, and whether
+/// Ctrl-C stopped it (then the runs in progress have status `interrupted` and the points not
+/// started have no row).
 #[pyfunction]
 #[pyo3(name = "_sweep", signature = (scenario, params, *, samples = None, seed = 0, force = false, base_dir = None))]
 pub fn sweep_scenario(
@@ -323,7 +352,7 @@ pub fn sweep_scenario(
     seed: u64,
     force: bool,
     base_dir: Option<PathBuf>,
-) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
+) -> PyResult<(Vec<String>, Vec<Vec<String>>, bool)> {
     let loaded = load(scenario, base_dir)?;
     let mut ps = Vec::new();
     for (k, v) in params.iter() {
@@ -349,6 +378,10 @@ pub fn sweep_scenario(
     };
     let plan = SweepPlan { params: ps, mode };
     let points = plan.points().map_err(|e| ScenarioError::new_err(line(e)))?;
-    let rows = py.detach(|| run_points(&loaded, &plan.params, &points, true, force)).map_err(|e| ScenarioError::new_err(line(e)))?;
-    Ok((header(&plan.params), rows.into_iter().map(|r| r.fields).collect()))
+    let stop = AtomicBool::new(false);
+    let (l, p, pts, st) = (&loaded, &plan.params, &points, &stop);
+    let rows = run_interruptible(py, st, move || run_points_until(l, p, pts, true, force, Some(st)))?
+        .map_err(|e| ScenarioError::new_err(line(e)))?;
+    let interrupted = stop.load(Ordering::Relaxed);
+    Ok((header(&plan.params), rows.into_iter().map(|r| r.fields).collect(), interrupted))
 }

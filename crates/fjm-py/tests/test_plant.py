@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import fjm
-from conftest import PANDA, PANDA_DRIVES, PLANAR2, PLANAR2_DRIVES, csv_list
+from conftest import PANDA, PANDA_DRIVES, PLANAR2, PLANAR2_DRIVES, REPO, csv_list
 
 
 @pytest.fixture(scope="module")
@@ -99,3 +99,39 @@ def test_drive_file_errors_are_typed(tmp_path):
     assert isinstance(e.value, fjm.Error) and "\n" not in str(e.value)
     with pytest.raises(fjm.UrdfError):
         fjm.Plant.from_files(tmp_path / "none.urdf", PLANAR2_DRIVES)
+
+
+BAXTER = REPO / "robots" / "vendor" / "baxter" / "baxter.urdf"
+BAXTER_DRIVES = REPO / "robots" / "vendor" / "baxter" / "baxter.drives.toml"
+
+
+def test_a_drive_file_of_a_robot_with_mimic_followers_loads_and_equals_the_cli(cli_json):
+    # Baxter: 19 movable joints, each gripper's second finger mimics the first, so 17 degrees
+    # of freedom and 17 drives; the drive file has no table for the followers.
+    plant = fjm.Plant.from_files(BAXTER, BAXTER_DRIVES)
+    assert plant.n == 17 and plant.robot.nv == 17
+    assert "r_gripper_r_finger_joint" not in plant.joint_names and "r_gripper_l_finger_joint" in plant.joint_names
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        x = rng.uniform(-0.5, 0.5, plant.nx)
+        u = rng.uniform(-1, 1, plant.n)
+        d = cli_json("plant", BAXTER, "--drives", BAXTER_DRIVES, "--x", csv_list(x), "--u", csv_list(u), "--json")
+        assert d["joint_names"] == plant.joint_names
+        want = np.array(d["xdot"])
+        assert np.linalg.norm(plant.derivatives(x, u) - want) <= 1e-12 * (1 + np.linalg.norm(want))
+    # the same plant through the batched path
+    X = rng.uniform(-0.5, 0.5, (100, plant.nx))
+    U = rng.uniform(-1, 1, (100, plant.n))
+    assert np.array_equal(plant.derivatives(X, U), np.array([plant.derivatives(x, u) for x, u in zip(X, U)]))
+
+
+def test_mimic_followers_have_no_drive_and_independent_mimics_need_one():
+    text = BAXTER_DRIVES.read_text() + "\n[joints.r_gripper_r_finger_joint]\nrotor_inertia = 1e-5\nstiffness = 1e5\nlink_damping = 0.1\n"
+    with pytest.raises(fjm.DriveFileError, match=r"r_gripper_r_finger_joint.*mimics `r_gripper_l_finger_joint`"):
+        fjm.Plant.from_files(BAXTER, text)
+    # loaded independent, the followers are degrees of freedom that the file gives no drive
+    with pytest.raises(fjm.DriveFileError, match="r_finger_joint"):
+        fjm.Plant.from_files(BAXTER, BAXTER_DRIVES, mimic="independent")
+    assert fjm.Robot.from_urdf(BAXTER, mimic="independent").nv == 19
+    with pytest.raises(ValueError, match="mimic: unknown mimic mode `sideways`"):
+        fjm.Robot.from_urdf(BAXTER, mimic="sideways")

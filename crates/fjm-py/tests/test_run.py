@@ -121,22 +121,78 @@ def test_ctrl_c_stops_a_long_run_and_keeps_the_partial_result(tmp_path):
     assert fjm.run(short_scenario(tmp_path, duration=0.05)).ok
 
 
-def test_the_mat_file_round_trips_through_scipy(tmp_path):
+def load_mat(path):
     sio = pytest.importorskip("scipy.io")
-    res = fjm.run(short_scenario(tmp_path, duration=0.1))
-    path = res.save_mat(tmp_path / "results.mat")
-    m = sio.loadmat(path, squeeze_me=True, simplify_cells=True)
-    assert np.array_equal(m["t"], res.t)
-    assert np.array_equal(m["q"], res.q) and np.array_equal(m["u"], res.u) and np.array_equal(m["s"], res.s)
-    assert np.array_equal(m["q_shoulder"], res.q[:, 0]) and np.array_equal(m["alpha_hat"], res.estimates["alpha_hat"])
-    assert list(m["joint_names"]) == res.joint_names
-    s = m["summary"]
-    assert s["name"] == "planar2_tracking" and s["controller"] == "rafsmc"
-    link = s["metrics"]["link_error"]
-    assert link["rms"] == res.summary["metrics"]["link_error"]["rms"]
+    return sio.loadmat(path, squeeze_me=True, simplify_cells=True)
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+def check_mat_names(m):
     for name in m:
         if not name.startswith("__"):
             assert re.fullmatch(r"[A-Za-z][A-Za-z0-9_]{0,62}", name), name
+
+
+def test_save_mat_round_trips_through_scipy(tmp_path):
+    res = fjm.run(short_scenario(tmp_path, duration=0.1))
+    path = res.save_mat(tmp_path / "results.mat")
+    m = load_mat(path)
+    assert np.array_equal(m["t"], res.t)
+    for block in ("q", "theta_m", "dq", "dtheta_m", "q_des", "theta_m_des", "dq_des", "dtheta_m_des", "u", "s", "z"):
+        assert np.array_equal(m[block], getattr(res, block)), block
+    assert np.array_equal(m["q_shoulder"], res.q[:, 0]) and np.array_equal(m["alpha_hat"], res.estimates["alpha_hat"])
+    assert list(m["joint_names"]) == res.joint_names
+    s = m["summary"]
+    assert s["name"] == "planar2_tracking" and s["controller"] == "rafsmc" and s["status"] == "ok"
+    assert s["metrics"]["link_error"]["rms"] == res.summary["metrics"]["link_error"]["rms"]
+    assert list(s["robot"]["input_units"]) == res.summary["robot"]["input_units"]  # non-ASCII "N·m" survives
+    check_mat_names(m)
+    with pytest.raises(ValueError, match="decimate"):
+        res.save_mat(tmp_path / "x.mat", decimate=0)
+
+
+def test_the_clis_mat_file_equals_its_trajectory_csv_and_the_python_run(cli, tmp_path):
+    # 2 s at 10 kHz: 20001 samples, more than the 16384 a thinned record keeps, decimated by
+    # 10 in trajectory.csv (2001 rows); the .mat has exactly the CSV's rows.
+    sc = short_scenario(tmp_path, duration=2.0)
+    cli("run", sc, "--out", tmp_path / "cli", "--quiet", "--no-plots", "--no-report", "--mat")
+    m = load_mat(tmp_path / "cli" / "results.mat")
+    header, data = read_csv(tmp_path / "cli" / "trajectory.csv")
+    assert data.shape[0] == 2001
+    check_mat_names(m)
+    for j, name in enumerate(header):
+        assert np.array_equal(m[name], data[:, j]), name
+    n = 2
+    assert np.array_equal(m["q"], data[:, 1 : 1 + n]) and np.array_equal(m["u"], data[:, 1 + 8 * n : 1 + 9 * n])
+    summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    assert "results.mat" in summary["files"] and list(m["summary"]["files"]) == summary["files"]
+    assert m["summary"]["metrics"]["link_error"]["rms_after_transient"] == summary["metrics"]["link_error"]["rms_after_transient"]
+    assert m["summary"]["predictions"]["reaching_time_bound"] == summary["predictions"]["reaching_time_bound"]
+    # The Python run keeps every sample (not a thinned record) and writes the same rows.
+    res = fjm.run(sc)
+    assert len(res.t) == 20001 and np.array_equal(res.t[::10], m["t"])
+    res.save(tmp_path / "py", mat=True)
+    assert (tmp_path / "py" / "trajectory.csv").read_bytes() == (tmp_path / "cli" / "trajectory.csv").read_bytes()
+    again = load_mat(tmp_path / "py" / "results.mat")
+    assert set(again) == set(m)
+    for name in m:
+        if not name.startswith("__") and name != "summary":
+            assert np.array_equal(again[name], m[name]), name
+
+
+def test_compare_writes_a_mat_file_per_controller(cli, tmp_path):
+    sc = short_scenario(tmp_path, duration=0.1)
+    cli("compare", sc, "--controllers", "rafsmc,pd", "--out", tmp_path / "cmp", "--quiet", "--no-plots", "--no-report", "--mat")
+    for ctrl in ("rafsmc", "pd"):
+        m = load_mat(tmp_path / "cmp" / ctrl / "results.mat")
+        header, data = read_csv(tmp_path / "cmp" / ctrl / "trajectory.csv")
+        assert m["summary"]["controller"] == ctrl
+        assert np.array_equal(m["t"], data[:, 0]) and np.array_equal(m[header[-1]], data[:, -1])
 
 
 def test_sweep_rows_equal_single_runs(tmp_path):
@@ -150,3 +206,27 @@ def test_sweep_rows_equal_single_runs(tmp_path):
     assert len(mc["index"]) == 3 and all(3.0 <= k < 4.0 for k in mc["controller.k"])
     with pytest.raises(fjm.ScenarioError, match="controller.kk"):
         fjm.sweep(sc, {"controller.kk": [1.0]})
+
+
+def test_ctrl_c_stops_a_sweep_and_keeps_the_partial_table(tmp_path):
+    # Four points of 1000 s each at 10 kHz: minutes of work on two cores; SIGINT after 1.5 s
+    # must stop the runs in progress at their next sample, start no more, and raise
+    # KeyboardInterrupt carrying the rows computed.
+    sc = short_scenario(tmp_path, duration=1000.0)
+    timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt, match="sweep interrupted") as e:
+            fjm.sweep(sc, {"controller.k": [3.0, 3.5, 4.0, 4.5]})
+    finally:
+        timer.cancel()
+    assert time.monotonic() - start < 30
+    table = e.value.result
+    assert 1 <= len(table["index"]) < 4
+    assert set(table["status"]) == {"interrupted"}
+    assert all(k in (3.0, 3.5, 4.0, 4.5) for k in table["controller.k"])
+    assert all(0 < k < 10_000_001 for k in table["samples"])
+    # The interpreter is usable afterwards: a short sweep still runs.
+    ok = fjm.sweep(short_scenario(tmp_path, duration=0.05), {"controller.k": [3.0]})
+    assert list(ok["status"]) == ["ok"]

@@ -7,6 +7,7 @@
 //! | [`scenario`] | scenario files (TOML, strict): robot, plant perturbation, disturbances, reference, initial state, controller, timing, output |
 //! | [`run`] | the sampled-data loop: controller at its rate with zero-order hold, RK4 plant at a finer fixed step |
 //! | [`metrics`] | RMS/max errors, input, chattering, reaching and settling times, adaptive estimates  |
+//! | [`mat`] | MATLAB files (MAT level 5): `results.mat` of `fjm run --mat` and of the Python package |
 //! | [`output`] | `trajectory.csv` (streamed), `summary.json`, atomic writes, the staging directory of a run |
 //! | [`plot`] | PNG and SVG plots with min/max envelopes |
 //! | [`html_report`] | `report.html`: header, metrics, interactive plots and a 3-D replay in one self-contained page |
@@ -31,6 +32,7 @@
 pub mod collision;
 pub mod controllers;
 pub mod html_report;
+pub mod mat;
 pub mod metrics;
 pub mod output;
 pub mod plot;
@@ -48,7 +50,7 @@ pub use precheck::{check_simulation, precheck, reference_configurations, Prechec
 pub use registry::{ReferenceConfig, Registry, RegistryError};
 pub use report::{
     evaluate, evaluate_metrics, evaluate_with_collision, execute, execute_with, Evaluation, ExecuteOptions, RunReport, SimError, Status,
-    Summary,
+    Summary, MAT_FILE,
 };
 pub use robot::{load_drives, load_plant, load_robot, LoadError, LoadedRobot};
 pub use run::{Clock, Divergence, Integrator, Outcome, Record, RunResult, Sample, SampleSink, Simulation, Stepper};

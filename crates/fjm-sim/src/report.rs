@@ -9,6 +9,7 @@ use fjm_control::{Controller, ControllerSpec, CustomSpec, DesignContext};
 use serde::{Deserialize, Serialize};
 
 use crate::collision::CollisionSummary;
+use crate::mat::{write_results_mat, MatRows};
 use crate::metrics::{compute, Metrics, MetricsAccumulator, MetricsOptions};
 use crate::output::{check_out_dir, write_json, Staging, TrajectoryWriter};
 use crate::plot::{plot_trace, PlotError, PlotTrace};
@@ -126,6 +127,13 @@ pub enum SimError {
     Report(#[from] crate::html_report::HtmlReportError),
 }
 
+/// The MATLAB file of a run ([`ExecuteOptions::mat`]).
+pub const MAT_FILE: &str = "results.mat";
+
+/// Samples reserved up front for [`ExecuteOptions::all_samples`] (a longer run grows the
+/// record as it goes).
+const ALL_SAMPLES_RESERVED: usize = 1 << 20;
+
 /// Options of [`execute`].
 #[derive(Clone, Debug, Default)]
 pub struct ExecuteOptions {
@@ -140,6 +148,12 @@ pub struct ExecuteOptions {
     pub stop: Option<Arc<AtomicBool>>,
     /// Override `[output] report` (`report.html`).
     pub report: Option<bool>,
+    /// Also write `results.mat`: the rows of `trajectory.csv` and the summary as MATLAB
+    /// variables ([`crate::mat`]; the rows are kept in memory until the run ends).
+    pub mat: bool,
+    /// Keep every sample in [`RunReport::record`] instead of the thinned ones (memory grows
+    /// with the run's length: what the Python package returns as arrays).
+    pub all_samples: bool,
 }
 
 /// A finished run with its outputs.
@@ -150,7 +164,8 @@ pub struct RunReport {
     /// The envelopes of every signal (for overlays such as `fjm compare`'s).
     pub trace: PlotTrace,
     /// The samples, thinned to at most [`THINNED_SAMPLES`](crate::run::THINNED_SAMPLES)
-    /// (every 2^j-th; for `report.html`).
+    /// (every 2^j-th; for `report.html`), or every sample with
+    /// [`ExecuteOptions::all_samples`].
     pub record: Record,
     /// Files written (absolute or as given by the output directory).
     pub files: Vec<PathBuf>,
@@ -328,14 +343,24 @@ fn execute_built(loaded: &LoadedScenario, mut sim: Simulation, opts: &ExecuteOpt
     let mut acc = MetricsAccumulator::new(&layout, &metrics_options(sc), prediction_scale(sc, &layout));
     let mut trace = PlotTrace::new(&layout);
     let mut thinned = crate::run::Thinned::new(layout.clone());
+    let samples = sim.clock.intervals + 1;
+    let mut mat = opts.mat.then(|| MatRows::new(&layout, sc.output.decimate, samples));
+    let mut full = opts.all_samples.then(|| {
+        let mut r = layout.clone();
+        r.reserve(samples.min(ALL_SAMPLES_RESERVED));
+        r
+    });
     let mut monitor = loaded.collision_monitor()?;
     let start = Instant::now();
-    let outcome =
-        sim.run_into(monitor.as_mut(), &mut (&mut trajectory, &mut (&mut acc, &mut (&mut trace, &mut thinned))), opts.stop.as_deref());
+    let mut sinks = (&mut trajectory, &mut (&mut acc, &mut (&mut trace, &mut (&mut thinned, &mut (&mut mat, &mut full)))));
+    let outcome = sim.run_into(monitor.as_mut(), &mut sinks, opts.stop.as_deref());
     let wall = start.elapsed().as_secs_f64();
     trajectory.finish().map_err(io)?;
     let metrics = acc.metrics();
     let mut names = vec!["trajectory.csv".to_string()];
+    if mat.is_some() {
+        names.push(MAT_FILE.to_string());
+    }
     if opts.plots.unwrap_or(sc.output.plots) {
         let plots = plot_trace(staging.path(), &trace, &sc.name)?;
         names.extend(plots.iter().map(|p| rel(staging.path(), p)));
@@ -374,10 +399,13 @@ fn execute_built(loaded: &LoadedScenario, mut sim: Simulation, opts: &ExecuteOpt
         wall_time_s: wall,
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
+    if let Some(m) = mat {
+        write_results_mat(&staging.path().join(MAT_FILE), &m.finish(), 1, &summary).map_err(io)?;
+    }
     if html {
         crate::html_report::write_run(staging.path(), loaded, crate::html_report::ReportRun::new(&summary, &thinned.record))?;
     }
     write_json(&staging.path().join("summary.json"), &summary).map_err(io)?;
     staging.commit().map_err(io)?;
-    Ok(RunReport { summary, trace, record: thinned.record, files: names.iter().map(|n| dir.join(n)).collect() })
+    Ok(RunReport { summary, trace, record: full.unwrap_or(thinned.record), files: names.iter().map(|n| dir.join(n)).collect() })
 }

@@ -254,6 +254,17 @@ impl Record {
         EstimateKind::ALL.iter().filter_map(|k| self.signals.estimate(*k).map(|j| (j, k.name()))).collect()
     }
 
+    /// Reserves room for `samples` more samples (so that recording them does not allocate).
+    pub fn reserve(&mut self, samples: usize) {
+        let (n, m, nz) = (self.n(), self.diagnostic_names.len(), self.internal_names.len());
+        self.t.reserve(samples);
+        self.x.reserve(samples * 4 * n);
+        self.x_des.reserve(samples * 4 * n);
+        self.u.reserve(samples * n);
+        self.diag.reserve(samples * m);
+        self.z.reserve(samples * nz);
+    }
+
     /// A record without samples: the names and plant constants of a run of `controller` on
     /// `plant` (what the streaming sinks need to know).
     pub fn layout(controller: &dyn Controller, plant: &FjmModel) -> Self {
@@ -327,6 +338,15 @@ impl<A: SampleSink + ?Sized, B: SampleSink + ?Sized> SampleSink for (&mut A, &mu
     fn sample(&mut self, s: &Sample<'_>) {
         self.0.sample(s);
         self.1.sample(s);
+    }
+}
+
+/// An optional sink: `None` takes nothing.
+impl<S: SampleSink> SampleSink for Option<S> {
+    fn sample(&mut self, s: &Sample<'_>) {
+        if let Some(sink) = self {
+            sink.sample(s);
+        }
     }
 }
 

@@ -130,8 +130,13 @@ def sweep(
     strings); ``pandas.DataFrame(table)`` makes a data frame. Raises ``fjm.ScenarioError``
     (``fjm.PrecheckError`` is not used here: a refused point raises ``ScenarioError`` naming it
     unless ``force=True``).
+
+    The sweep releases the GIL and honours Ctrl-C: SIGINT stops the runs in progress at their
+    next control sample, starts no more, and raises ``KeyboardInterrupt`` whose ``.result`` is
+    the table of the rows computed (the stopped runs with status ``interrupted`` and their
+    metrics up to then; points not started have no row).
     """
-    header, rows = _sweep(
+    header, rows, interrupted = _sweep(
         scenario,
         dict(params),
         samples=samples,
@@ -146,4 +151,11 @@ def sweep(
             table[name] = np.array([float(v) if v != "" else np.nan for v in col], dtype=float)
         except ValueError:
             table[name] = np.array(col, dtype=object)
+    if interrupted:
+        err = KeyboardInterrupt(
+            f"sweep interrupted after {len(rows)} of its runs had started; their rows (status "
+            "'interrupted' for the runs stopped) are in .result"
+        )
+        err.result = table
+        raise err
     return table

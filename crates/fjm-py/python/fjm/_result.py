@@ -147,100 +147,23 @@ class RunResult:
         t = cols.pop("t")
         return pd.DataFrame(cols, index=pd.Index(t, name="t"))
 
-    def save(self, dir: PathLike, *, plots: bool = False) -> List[str]:
-        """Writes trajectory.csv and summary.json (and the plots) as ``fjm run`` does."""
-        return [os.fspath(p) for p in self._data.save(os.fspath(dir), plots=plots)]
+    def save(self, dir: PathLike, *, plots: bool = False, mat: bool = False) -> List[str]:
+        """Writes trajectory.csv and summary.json (and the plots; results.mat with ``mat=True``)
+        as ``fjm run`` (``--mat``) does: the samples ``[output] decimate`` keeps."""
+        return [os.fspath(p) for p in self._data.save(os.fspath(dir), plots=plots, mat=mat)]
 
-    def save_mat(self, path: PathLike) -> str:
-        """Writes a MATLAB file (MAT v5, via scipy.io.savemat; needs scipy).
+    def save_mat(self, path: PathLike, *, decimate: int = 1) -> str:
+        """Writes a MATLAB file (MAT level 5, uncompressed) with the writer ``fjm run --mat`` uses.
 
-        Variables: every trajectory.csv column by name (names made valid for MATLAB:
-        characters other than letters, digits and ``_`` become ``_``), the blocks ``t``,
-        ``q``, ``theta_m``, ``dq``, ``dtheta_m`` and their ``*_des``, ``u``, ``s``, ``z``
-        (matrices with one row per sample), ``joint_names`` (cell), and ``summary`` (struct;
-        JSON null becomes []). Load with ``load(path)`` in MATLAB or ``scipy.io.loadmat``.
+        Every sample by default (``decimate=k``: every k-th and the last, as trajectory.csv).
+        Variables: ``t``, the blocks ``q``, ``theta_m``, ``dq``, ``dtheta_m`` and their
+        ``*_des``, ``u``, ``s``, ``z`` (one row per sample), ``joint_names`` (cell),
+        ``summary`` (struct of summary.json; JSON null becomes []), and every trajectory.csv
+        column by name (characters other than letters, digits and ``_`` become ``_``). Load
+        with ``load(path)`` in MATLAB or ``scipy.io.loadmat``; no scipy needed to write it.
         """
-        try:
-            from scipy.io import savemat
-        except ImportError as e:  # pragma: no cover - depends on the environment
-            raise ImportError("save_mat() needs scipy: pip install scipy") from e
-        variables = mat_variables(self)
-        path = os.fspath(path)
-        savemat(path, variables, long_field_names=True, do_compression=True, oned_as="column")
-        return path
+        return os.fspath(self._data.save_mat(os.fspath(path), decimate=decimate))
 
     def __repr__(self) -> str:
         status = "ok" if self.ok else f"diverged: {self.error}"
         return f"fjm.RunResult({self.summary['name']!r}, {self.controller}, {len(self.t)} samples, {status})"
-
-
-_MATLAB_NAME_MAX = 63
-
-
-def matlab_name(name: str, taken: set) -> str:
-    """A valid, unused MATLAB identifier for ``name``."""
-    s = re.sub(r"[^A-Za-z0-9_]", "_", name)
-    if not s or not s[0].isalpha():
-        s = "v_" + s
-    s = s[:_MATLAB_NAME_MAX]
-    base, k = s, 1
-    while s in taken:
-        suffix = f"_{k}"
-        s = base[: _MATLAB_NAME_MAX - len(suffix)] + suffix
-        k += 1
-    taken.add(s)
-    return s
-
-
-def _to_mat(v: Any) -> Any:
-    """JSON-like data as what scipy.io.savemat writes: dict → struct, list → array or cell."""
-    if v is None:
-        return np.zeros((0, 0))
-    if isinstance(v, dict):
-        taken: set = set()
-        return {matlab_name(str(k), taken): _to_mat(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        if v and all(isinstance(x, bool) for x in v):
-            return np.array(v, dtype=bool)
-        if v and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
-            return np.array(v, dtype=float)
-        if v and all(isinstance(x, str) for x in v):
-            return np.array(v, dtype=object)
-        cell = np.empty((len(v),), dtype=object)
-        for i, x in enumerate(v):
-            cell[i] = _to_mat(x)
-        return cell
-    if isinstance(v, bool):
-        return v
-    if isinstance(v, (int, float)):
-        return float(v)
-    return v
-
-
-def mat_variables(r: RunResult) -> Dict[str, Any]:
-    """The variables ``save_mat`` writes."""
-    out: Dict[str, Any] = {}
-    taken: set = set()
-    blocks = {
-        "t": r.t,
-        "q": r.q,
-        "theta_m": r.theta_m,
-        "dq": r.dq,
-        "dtheta_m": r.dtheta_m,
-        "q_des": r.q_des,
-        "theta_m_des": r.theta_m_des,
-        "dq_des": r.dq_des,
-        "dtheta_m_des": r.dtheta_m_des,
-        "u": r.u,
-        "s": r.s,
-        "z": r.z,
-    }
-    for k, v in blocks.items():
-        out[matlab_name(k, taken)] = np.ascontiguousarray(v)
-    out[matlab_name("joint_names", taken)] = np.array(r.joint_names, dtype=object)
-    out[matlab_name("summary", taken)] = _to_mat(r.summary)
-    for name, col in r.columns().items():
-        if name == "t":
-            continue
-        out[matlab_name(name, taken)] = np.ascontiguousarray(col)
-    return out
