@@ -1,14 +1,49 @@
-//! What several subcommands share: loading a scenario (or the embedded default), the exit
-//! code of a run error, and the stop flag of SIGINT/SIGTERM. Subcommands depend on this
-//! file and on `robot.rs`, never on each other.
+//! What several subcommands share: the output options of `run` and `compare`
+//! ([`OutputArgs`]), loading a scenario (or the embedded default), the exit code of a run
+//! error, and the stop flag of SIGINT/SIGTERM. Subcommands depend on this file and on
+//! `robot.rs`, never on each other.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
+use clap::Args;
 use fjm_sim::{LoadedScenario, Registry, SimError};
 
 use super::CliError;
+
+/// The output options of `fjm run` and `fjm compare` (flattened into both; each names its own
+/// default directory in its `--out` help).
+#[derive(Args, Debug, Clone, Default)]
+pub struct OutputArgs {
+    /// Output directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print nothing on success.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Do not draw plots (overrides `[output] plots`).
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Do not write report.html (overrides `[output] report`).
+    #[arg(long)]
+    pub no_report: bool,
+}
+
+impl OutputArgs {
+    /// The output directory: `--out`, else `default`.
+    pub fn dir_or(&self, default: impl FnOnce() -> PathBuf) -> PathBuf {
+        self.out.clone().unwrap_or_else(default)
+    }
+    /// `Some(false)` when `--no-plots` is given (overriding `[output] plots`), else `None`.
+    pub fn plots(&self) -> Option<bool> {
+        self.no_plots.then_some(false)
+    }
+    /// `Some(false)` when `--no-report` is given (overriding `[output] report`), else `None`.
+    pub fn report(&self) -> Option<bool> {
+        self.no_report.then_some(false)
+    }
+}
 
 /// The default scenario, embedded.
 pub const DEFAULT_SCENARIO: &str = include_str!("../../scenarios/planar2_tracking.toml");

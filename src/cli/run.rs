@@ -17,28 +17,20 @@ use std::sync::Arc;
 use clap::Args;
 use fjm_sim::{execute, ExecuteOptions, Registry, Status, Summary};
 
-use super::common::{load, sim_error, stop_flag, INTERRUPTED};
+use super::common::{load, sim_error, stop_flag, OutputArgs, INTERRUPTED};
 use super::CliError;
 use fjm_sim::metrics::{format_metric as num, format_optional_metric as opt};
 
 /// Arguments of `fjm run`.
 #[derive(Args, Debug, Clone, Default)]
+#[command(mut_arg("out", |a| a.help("Output directory (default out/<scenario name>/)")))]
 pub struct RunArgs {
     /// Scenario file (TOML, docs/scenario-format.md); default: the embedded
     /// scenarios/planar2_tracking.toml.
     pub scenario: Option<PathBuf>,
-    /// Output directory (default out/<scenario name>/).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Print nothing on success.
-    #[arg(long)]
-    pub quiet: bool,
-    /// Do not draw plots (overrides `[output] plots`).
-    #[arg(long)]
-    pub no_plots: bool,
-    /// Do not write report.html (overrides `[output] report`).
-    #[arg(long)]
-    pub no_report: bool,
+    /// Where the results go and which are drawn.
+    #[command(flatten)]
+    pub output: OutputArgs,
     /// Run even when the pre-run sampled-data check refuses the controller design.
     #[arg(long)]
     pub force: bool,
@@ -152,17 +144,17 @@ pub fn default_out(name: &str) -> PathBuf {
 /// Runs `fjm run` with the kinds of `registry`.
 pub fn run(args: &RunArgs, registry: &Arc<Registry>) -> Result<(), CliError> {
     let loaded = load(args.scenario.as_deref(), args.max_steps, registry)?;
-    let dir = args.out.clone().unwrap_or_else(|| default_out(&loaded.scenario.name));
+    let dir = args.output.dir_or(|| default_out(&loaded.scenario.name));
     let opts = ExecuteOptions {
         out_dir: dir.clone(),
-        plots: args.no_plots.then_some(false),
+        plots: args.output.plots(),
         force: args.force,
         stop: stop_flag(),
-        report: args.no_report.then_some(false),
+        report: args.output.report(),
     };
     let report = execute(&loaded, &opts).map_err(sim_error)?;
     let s = &report.summary;
-    if !args.quiet || s.status != Status::Ok {
+    if !args.output.quiet || s.status != Status::Ok {
         print!("{}", table(s, &dir));
     }
     match (&s.error, s.status) {
