@@ -19,41 +19,34 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, LazyLock};
 
 use clap::Args;
-use fjm_control::ControllerSpec;
+use fjm_control::{ControllerKind, ControllerSpec};
 use fjm_sim::html_report::{write_compare, ReportRun};
 use fjm_sim::output::{atomic_write, csv_field, fmt_f64, write_json};
 use fjm_sim::plot::{plot_compare, CompareRun};
 use fjm_sim::{execute, ControllerTables, ExecuteOptions, Registry, RunReport, Scenario, Status};
 
-use super::common::{load, sim_error, stop_flag, INTERRUPTED};
+use super::common::{load, sim_error, stop_flag, OutputArgs, INTERRUPTED};
 use super::CliError;
 use fjm_sim::metrics::format_optional_metric as num;
 
 /// Arguments of `fjm compare`.
 #[derive(Args, Debug, Clone)]
+#[command(mut_arg("out", |a| a.help("Output directory (default out/<scenario name>-compare/)")))]
+#[command(mut_arg("no_plots", |a| a.help("Do not draw the overlaid plots (overrides `[output] plots`)")))]
+#[command(mut_arg("no_report", |a| a.help("Do not write report.html, here and in each controller's directory (overrides `[output] report`)")))]
 pub struct CompareArgs {
     /// Scenario file; its `[controller]` gives the gains of its kind, `[controllers.<name>]`
     /// those of the others, defaults the rest.
     pub scenario: PathBuf,
-    /// Comma-separated controller names, each once (rafsmc, rafsmc_paper, bl_smc, pd, composite).
-    #[arg(long, default_value = "rafsmc,bl_smc,pd,composite")]
+    /// Comma-separated controller names, each once (the presets, then a program's own kinds).
+    #[arg(long, default_value = default_controllers(), help = controllers_help())]
     pub controllers: String,
-    /// Output directory (default out/<scenario name>-compare/).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Print nothing on success.
-    #[arg(long)]
-    pub quiet: bool,
-    /// Do not draw the overlaid plots.
-    #[arg(long)]
-    pub no_plots: bool,
-    /// Do not write report.html (here and in each controller's directory; overrides
-    /// `[output] report`).
-    #[arg(long)]
-    pub no_report: bool,
+    /// Where the results go and which are drawn.
+    #[command(flatten)]
+    pub output: OutputArgs,
     /// Run even when the pre-run sampled-data check refuses a controller design.
     #[arg(long)]
     pub force: bool,
@@ -61,6 +54,17 @@ pub struct CompareArgs {
     /// `timing.max_steps`; default 1e9).
     #[arg(long, value_name = "STEPS", value_parser = super::numbers::max_steps)]
     pub max_steps: Option<f64>,
+}
+
+/// The default of `--controllers`: every built-in kind, in [`ControllerKind::ALL`]'s order.
+fn default_controllers() -> &'static str {
+    static DEFAULT: LazyLock<String> = LazyLock::new(|| ControllerKind::ALL.map(ControllerKind::name).join(","));
+    DEFAULT.as_str()
+}
+
+/// The help of `--controllers`, naming the presets of [`fjm_control::preset_names`].
+fn controllers_help() -> String {
+    format!("Comma-separated controller names, each once ({})", fjm_control::preset_names().join(", "))
 }
 
 /// The metric columns of the table, `compare.csv` and `compare.json` (names of
@@ -112,7 +116,7 @@ pub fn run(args: &CompareArgs, registry: &Arc<Registry>) -> Result<(), CliError>
         })?;
         specs.push((n.to_string(), spec, gains));
     }
-    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("{}-compare", base.scenario.name)));
+    let dir = args.output.dir_or(|| PathBuf::from("out").join(format!("{}-compare", base.scenario.name)));
     if !args.force {
         // Every controller's pre-run check before any runs.
         for (name, spec, _) in &specs {
@@ -140,7 +144,7 @@ pub fn run(args: &CompareArgs, registry: &Arc<Registry>) -> Result<(), CliError>
                 plots: Some(false),
                 force: args.force,
                 stop: stop.clone(),
-                report: args.no_report.then_some(false),
+                report: args.output.report(),
             },
         )
         .map_err(|e| {
@@ -196,7 +200,7 @@ pub fn run(args: &CompareArgs, registry: &Arc<Registry>) -> Result<(), CliError>
     let io = |e: std::io::Error| CliError::failed(format!("cannot write results: {e}"));
     atomic_write(&dir.join("compare.csv"), csv.as_bytes()).map_err(io)?;
     write_json(&dir.join("compare.json"), &serde_json::json!({ "scenario": base.scenario.name, "runs": json })).map_err(io)?;
-    if !args.no_plots && base.scenario.output.plots {
+    if !args.output.no_plots && base.scenario.output.plots {
         let runs: Vec<CompareRun> = reports
             .iter()
             .map(|(n, r, _)| CompareRun {
@@ -207,7 +211,7 @@ pub fn run(args: &CompareArgs, registry: &Arc<Registry>) -> Result<(), CliError>
             .collect();
         plot_compare(&dir, &runs, &base.scenario.name).map_err(|e| CliError::failed(e.to_string()))?;
     }
-    if !args.no_report && base.scenario.output.report {
+    if !args.output.no_report && base.scenario.output.report {
         let runs: Vec<ReportRun> = reports
             .iter()
             .map(|(n, r, gains)| ReportRun { label: n, summary: &r.summary, record: &r.record, gains_source: Some(gains) })
@@ -215,7 +219,7 @@ pub fn run(args: &CompareArgs, registry: &Arc<Registry>) -> Result<(), CliError>
         write_compare(&dir, &base, &runs).map_err(|e| CliError::failed(e.to_string()))?;
     }
     let diverged: Vec<&str> = reports.iter().filter(|(_, r, _)| r.summary.status != Status::Ok).map(|(n, _, _)| n.as_str()).collect();
-    if !args.quiet || !diverged.is_empty() {
+    if !args.output.quiet || !diverged.is_empty() {
         print!("{table}");
         println!("  results in {}", dir.display());
     }
