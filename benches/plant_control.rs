@@ -13,6 +13,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use fjm_control::{build_controller, ConsistentReference, ControllerSpec, LinkTrajectory, Reference, ReferenceSample, Signal};
 use fjm_dynamics::random::{random_model, SplitMix64, Topology};
 use fjm_dynamics::{aba, Workspace};
+use fjm_plant::state::StateRef;
 use fjm_plant::{DisturbanceInputs, Drive, FjmModel, PlantWorkspace, Rk4};
 
 const STATES: usize = 1000;
@@ -72,8 +73,8 @@ fn bench(c: &mut Criterion) {
         group.bench_function(BenchmarkId::new("aba", name), |b| {
             b.iter(|| {
                 k = (k + 1) % STATES;
-                let x = &xs[k].0;
-                aba(model.rigid(), &mut rigid_ws, black_box(&x[..n]), black_box(&x[2 * n..3 * n]), black_box(&xs[k].1), &mut qdd);
+                let x = StateRef::split(&xs[k].0, n);
+                aba(model.rigid(), &mut rigid_ws, black_box(x.q), black_box(x.qd), black_box(&xs[k].1), &mut qdd);
                 black_box(&qdd);
             })
         });

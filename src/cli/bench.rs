@@ -77,6 +77,7 @@ pub struct BenchArgs {
 /// h = 1e-4 s diverges.
 pub fn fjm_quantities<'a>(model: &'a fjm_plant::FjmModel, states: &States) -> Result<Vec<Timed<'a>>, CliError> {
     use fjm_control::{build_controller, ConsistentReference, ControllerSpec, LinkTrajectory, Reference, ReferenceSample, Signal};
+    use fjm_plant::state::StateMut;
     use fjm_plant::{DisturbanceInputs, PlantWorkspace, Rk4};
     let n = model.n();
     let count = states.len();
@@ -84,9 +85,10 @@ pub fn fjm_quantities<'a>(model: &'a fjm_plant::FjmModel, states: &States) -> Re
     let xs: Vec<Vec<f64>> = (0..count)
         .map(|k| {
             let (mut x, _) = model.equilibrium(&mut ws, &states.q[k]);
+            let s = StateMut::split(&mut x, n);
             for i in 0..n {
-                x[2 * n + i] = states.qd[k][i];
-                x[3 * n + i] = states.qd[k][i] / model.reduction()[i];
+                s.qd[i] = states.qd[k][i];
+                s.thetad[i] = states.qd[k][i] / model.reduction()[i];
             }
             x
         })

@@ -22,6 +22,7 @@ use std::path::Path;
 
 use fjm_control::ReferenceSample;
 use fjm_dynamics::{aba, Workspace};
+use fjm_plant::state::StateRef;
 use fjm_sim::metrics::MetricsAccumulator;
 use fjm_sim::output::TrajectoryWriter;
 use fjm_sim::plot::PlotTrace;
@@ -119,8 +120,8 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         let mut ws = Workspace::new(rigid);
         let mut out = vec![0.0; n];
         quantities.push(Timed::new("aba", move |k| {
-            let x = &v.x[k];
-            aba(rigid, &mut ws, black_box(&x[..n]), black_box(&x[2 * n..3 * n]), black_box(&v.u[k]), black_box(&mut out));
+            let x = StateRef::split(&v.x[k], n);
+            aba(rigid, &mut ws, black_box(x.q), black_box(x.qd), black_box(&v.u[k]), black_box(&mut out));
         }));
     }
     {

@@ -4,6 +4,7 @@
 mod common;
 
 use common::planar2;
+use fjm_plant::state::StateMut;
 use fjm_plant::{DisturbanceInputs, Drive, FjmModel, ImexTableau, PlantWorkspace, Rk4, SpringImex, ARK436, ARS443};
 
 /// `x(T)` from `x0` under the constant input `u`: `steps` IMEX steps (or RK4 steps when `rk4`).
@@ -32,10 +33,10 @@ fn link_error(p: &FjmModel, a: &[f64], b: &[f64]) -> f64 {
 fn start(p: &FjmModel) -> (Vec<f64>, Vec<f64>) {
     let mut ws = PlantWorkspace::new(p);
     let (mut x, u) = p.equilibrium(&mut ws, &[0.3, -0.2]);
-    let n = p.n();
-    x[0] += 0.02;
-    x[n + 1] -= 0.5;
-    x[2 * n] += 0.3;
+    let s = StateMut::split(&mut x, p.n());
+    s.q[0] += 0.02;
+    s.theta[1] -= 0.5;
+    s.qd[0] += 0.3;
     (x, u)
 }
 

@@ -2,6 +2,7 @@
 #![allow(dead_code, unused_imports)]
 
 use fjm_control::{Controller, ReferenceSample};
+use fjm_plant::state::StateRef;
 
 pub use fjm_testkit::cli::scratch;
 pub use fjm_testkit::fixtures::repo;
@@ -32,10 +33,10 @@ impl Controller for MotorPd {
         self.n
     }
     fn compute(&mut self, _t: f64, x: &[f64], r: &ReferenceSample<'_>, _z: &[f64], u: &mut [f64], _zdot: &mut [f64]) {
-        let n = self.n;
-        for i in 0..n {
-            let e = r.x_des[n + i] - x[n + i];
-            u[i] = self.kp * e + self.kd * (r.x_des[3 * n + i] - x[3 * n + i]);
+        let (x, x_des) = (StateRef::split(x, self.n), StateRef::split(r.x_des, self.n));
+        for i in 0..self.n {
+            let e = x_des.theta[i] - x.theta[i];
+            u[i] = self.kp * e + self.kd * (x_des.thetad[i] - x.thetad[i]);
             self.diag[i] = e;
         }
     }
