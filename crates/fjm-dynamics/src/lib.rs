@@ -41,6 +41,7 @@
 pub mod algorithms;
 pub mod drive_hint;
 pub mod error;
+pub mod linalg;
 pub mod mimic;
 pub mod model;
 pub mod random;

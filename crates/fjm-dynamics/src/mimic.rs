@@ -152,72 +152,9 @@ impl Coupling<f64> {
     }
 }
 
-/// Cholesky factorization `A = L Lᵀ` in place (the lower triangle of `a` becomes `L`; the
-/// upper triangle is left as it was). Returns `false` if `A` is not positive definite.
-/// Does not allocate.
-pub(crate) fn cholesky_in_place<T: RealField + Copy>(a: &mut DMatrix<T>) -> bool {
-    let n = a.nrows();
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if d <= T::zero() {
-            return false;
-        }
-        let l = d.sqrt();
-        a[(j, j)] = l;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / l;
-        }
-    }
-    true
-}
-
-/// Solves `L Lᵀ x = b` in place (`x` overwrites `b`) with the factor of [`cholesky_in_place`].
-/// Does not allocate.
-pub(crate) fn cholesky_solve<T: RealField + Copy>(l: &DMatrix<T>, b: &mut [T]) {
-    let n = b.len();
-    // L y = b
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
-    }
-    // Lᵀ x = y
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[(k, i)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn cholesky_solves_a_spd_system() {
-        let a = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
-        let mut l = a.clone();
-        assert!(cholesky_in_place(&mut l));
-        let mut x = [1.0, -2.0, 0.5];
-        cholesky_solve(&l, &mut x);
-        let ax = &a * nalgebra::DVector::from_column_slice(&x);
-        for (i, b) in [1.0f64, -2.0, 0.5].iter().enumerate() {
-            assert!((ax[i] - b).abs() < 1e-12);
-        }
-        let mut bad = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
-        assert!(!cholesky_in_place(&mut bad));
-    }
 
     #[test]
     fn projections_match_the_matrix() {

@@ -25,6 +25,7 @@
 //!
 //! The step does not allocate.
 
+use fjm_dynamics::linalg::{cholesky_in_place, cholesky_solve};
 use fjm_dynamics::{crba, Workspace};
 use nalgebra::DMatrix;
 
@@ -231,7 +232,7 @@ impl SpringImex {
             self.beta[i] = a * r[i] * ks[i] / den;
             self.s[(i, i)] += a * bl[i] + a * a * ks[i] * (j[i] + a * bm[i]) / den;
         }
-        if !cholesky_in_place(&mut self.d) || !cholesky_in_place(&mut self.s) {
+        if cholesky_in_place(&mut self.d).is_err() || cholesky_in_place(&mut self.s).is_err() {
             return Err(bad());
         }
         // Stage 0: Y_0 = x_n, f_I(Y_0), f_E(Y_0) = f(Y_0) − f_I(Y_0).
@@ -327,50 +328,6 @@ impl SpringImex {
     }
 }
 
-/// In-place Cholesky `A = L Lᵀ` of a symmetric matrix (lower triangle read and written).
-/// False if a pivot is not positive and finite. Does not allocate.
-fn cholesky_in_place(m: &mut DMatrix<f64>) -> bool {
-    let n = m.nrows();
-    for k in 0..n {
-        let mut p = m[(k, k)];
-        for c in 0..k {
-            p -= m[(k, c)] * m[(k, c)];
-        }
-        if !(p > 0.0 && p.is_finite()) {
-            return false;
-        }
-        let lkk = p.sqrt();
-        m[(k, k)] = lkk;
-        for i in k + 1..n {
-            let mut s = m[(i, k)];
-            for c in 0..k {
-                s -= m[(i, c)] * m[(k, c)];
-            }
-            m[(i, k)] = s / lkk;
-        }
-    }
-    true
-}
-
-/// `b ← (L Lᵀ)⁻¹ b` with the factor in the lower triangle. Does not allocate.
-fn cholesky_solve(l: &DMatrix<f64>, b: &mut [f64]) {
-    let n = l.nrows();
-    for i in 0..n {
-        let mut s = b[i];
-        for c in 0..i {
-            s -= l[(i, c)] * b[c];
-        }
-        b[i] = s / l[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for c in i + 1..n {
-            s -= l[(c, i)] * b[c];
-        }
-        b[i] = s / l[(i, i)];
-    }
-}
-
 /// `out += L Lᵀ v` with the factor in the lower triangle (the original matrix times `v`).
 fn lower_times_lower_t(l: &DMatrix<f64>, v: &[f64], out: &mut [f64]) {
     let n = l.nrows();
@@ -432,10 +389,10 @@ mod tests {
     }
 
     #[test]
-    fn cholesky_round_trip() {
+    fn lower_times_lower_t_is_the_factored_matrix() {
         let a = DMatrix::from_row_slice(3, 3, &[4.0, 2.0, 0.4, 2.0, 3.0, 0.5, 0.4, 0.5, 2.0]);
         let mut l = a.clone();
-        assert!(cholesky_in_place(&mut l));
+        assert_eq!(cholesky_in_place(&mut l), Ok(()));
         let v = [1.0, -2.0, 0.5];
         let mut out = [0.0; 3];
         lower_times_lower_t(&l, &v, &mut out);
@@ -447,7 +404,5 @@ mod tests {
         for i in 0..3 {
             assert!((out[i] - v[i]).abs() < 1e-14);
         }
-        let mut bad = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
-        assert!(!cholesky_in_place(&mut bad));
     }
 }

@@ -17,7 +17,7 @@ use super::coriolis::coriolis_matrix_tree;
 use super::crba::crba_tree;
 use super::kinematics::{forward_kinematics_tree, kinetic_energy_tree, potential_energy_tree};
 use super::rnea::{bias_tree, gravity_tree, rnea_tree};
-use crate::mimic::{cholesky_in_place, cholesky_solve};
+use crate::linalg::{cholesky_in_place, cholesky_solve, CholeskyError};
 use crate::model::Model;
 use crate::workspace::{MimicBuffers, Workspace};
 
@@ -133,7 +133,7 @@ pub fn coriolis_matrix<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace
 /// # Panics
 /// If a slice length differs from `nv`, the workspace belongs to another model size, or (mimic
 /// joints only) the reduced mass matrix is not positive definite (the builder's checks exclude
-/// it for finite states).
+/// it for finite states; a non-finite state gives NaN accelerations, as on a tree).
 #[inline]
 pub fn aba<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T], qd: &[T], tau: &[T], qdd: &mut [T]) {
     ws.check(model);
@@ -156,10 +156,15 @@ pub fn aba<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace<T>, q: &[T]
     crba_tree(model, ws, &b.q, &mut b.full);
     let MimicBuffers { full, reduced, rhs, .. } = &mut *b;
     c.project_matrix(full, reduced);
-    let ok = cholesky_in_place(reduced);
-    assert!(ok, "reduced mass matrix is not positive definite");
-    cholesky_solve(reduced, rhs);
-    qdd.copy_from_slice(rhs);
+    match cholesky_in_place(reduced) {
+        Ok(()) => {
+            cholesky_solve(reduced, rhs);
+            qdd.copy_from_slice(rhs);
+        }
+        // A non-finite state gives non-finite accelerations, as the tree ABA does.
+        Err(CholeskyError::NotFinite { .. }) => qdd.fill(T::zero() / T::zero()),
+        Err(e) => panic!("reduced mass matrix: {e}"),
+    }
     ws.mimic = Some(b);
 }
 
