@@ -12,7 +12,7 @@
 //! use nalgebra::DMatrix;
 //! let mut a = DMatrix::from_row_slice(2, 2, &[4.0, 2.0, 2.0, 3.0]);
 //! cholesky_in_place(&mut a).unwrap();
-//! let mut x = [2.0, 1.0]; // b
+//! let mut x = [2.0f64, 1.0]; // b
 //! cholesky_solve(&a, &mut x);
 //! assert!((x[0] - 0.5).abs() < 1e-15 && x[1].abs() < 1e-15);
 //! let mut not_spd = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
@@ -109,7 +109,7 @@ mod tests {
     /// `L = [[2, 0, 0], [1, 2, 0], [0.5, 0.25, 1]]`, and `A x = b` for `x = [1, −2, 0.5]`.
     #[test]
     fn factor_and_solve_a_known_spd_system() {
-        let l_want = DMatrix::from_row_slice(3, 3, &[2.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.5, 0.25, 1.0]);
+        let l_want = DMatrix::<f64>::from_row_slice(3, 3, &[2.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.5, 0.25, 1.0]);
         let a = &l_want * l_want.transpose();
         let mut l = a.clone();
         // A marker in the strict upper triangle: it is neither read nor written.
@@ -121,7 +121,7 @@ mod tests {
             }
         }
         assert_eq!((l[(0, 1)], l[(0, 2)], l[(1, 2)]), (a[(0, 1)], 99.0, a[(1, 2)]));
-        let x_want = [1.0, -2.0, 0.5];
+        let x_want = [1.0f64, -2.0, 0.5];
         let b = &a * nalgebra::DVector::from_column_slice(&x_want);
         let mut x = [b[0], b[1], b[2]];
         cholesky_solve(&l, &mut x);
@@ -150,7 +150,7 @@ mod tests {
 
     #[test]
     fn generic_over_dual_numbers() {
-        use num_dual::{Dual64, DualStruct};
+        use num_dual::Dual64;
         // d/dε of the solution of (A + ε I) x = b at ε = 0 is −A⁻¹ x.
         let a = [4.0, 2.0, 2.0, 3.0];
         let mut m = DMatrix::from_fn(2, 2, |i, j| Dual64::new(a[2 * i + j], if i == j { 1.0 } else { 0.0 }));

@@ -34,10 +34,10 @@ impl Controller for MotorPd {
     }
     fn compute(&mut self, _t: f64, x: &[f64], r: &ReferenceSample<'_>, _z: &[f64], u: &mut [f64], _zdot: &mut [f64]) {
         let (x, x_des) = (StateRef::split(x, self.n), StateRef::split(r.x_des, self.n));
-        for i in 0..self.n {
+        for (i, (ui, di)) in u.iter_mut().zip(self.diag.iter_mut()).enumerate() {
             let e = x_des.theta[i] - x.theta[i];
-            u[i] = self.kp * e + self.kd * (x_des.thetad[i] - x.thetad[i]);
-            self.diag[i] = e;
+            *ui = self.kp * e + self.kd * (x_des.thetad[i] - x.thetad[i]);
+            *di = e;
         }
     }
     fn diagnostic_names(&self) -> Vec<String> {
