@@ -210,7 +210,7 @@ pub fn run(args: &CompareArgs, registry: &Arc<Registry>) -> Result<(), CliError>
     if !args.no_report && base.scenario.output.report {
         let runs: Vec<ReportRun> = reports
             .iter()
-            .map(|(n, r, gains)| ReportRun { label: n, summary: &r.summary, record: &r.record, gains_source: Some(gains) })
+            .map(|(n, r, gains)| ReportRun { label: n, summary: &r.summary, record: &r.record, trace: &r.trace, gains_source: Some(gains) })
             .collect();
         write_compare(&dir, &base, &runs).map_err(|e| CliError::failed(e.to_string()))?;
     }

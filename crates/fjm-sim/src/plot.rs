@@ -39,7 +39,9 @@ const TRACE_BUCKETS: usize = 2 * MAX_BUCKETS;
 /// [`plot_compare`].
 ///
 /// Signals: x (4n), x_des (4n), the applied input (n), the diagnostics, the internal states,
-/// the three error norms `‖e_q‖₂`, `‖r ∘ e_θ‖₂`, `‖e_q − r ∘ e_θ‖₂`, and `‖U‖₂`.
+/// the joint deflections `r θm − q` (n) and their norm `‖r ∘ θm − q‖₂`, the three error
+/// norms `‖e_q‖₂`, `‖r ∘ e_θ‖₂`, `‖e_q − r ∘ e_θ‖₂`, and `‖U‖₂`. `report.html` plots from
+/// these buckets too.
 #[derive(Clone, Debug)]
 pub struct PlotTrace {
     layout: Record,
@@ -60,7 +62,7 @@ impl PlotTrace {
     /// samples). Allocates every buffer up front.
     pub fn new(layout: &Record) -> Self {
         let n = layout.n();
-        let channels = 9 * n + layout.diagnostic_names.len() + layout.internal_names.len() + 4;
+        let channels = 10 * n + layout.diagnostic_names.len() + layout.internal_names.len() + 5;
         let mut meta = layout.clone();
         for v in [&mut meta.t, &mut meta.x, &mut meta.x_des, &mut meta.u, &mut meta.diag, &mut meta.z] {
             *v = Vec::new();
@@ -172,6 +174,16 @@ impl PlotTrace {
         self.envelope(9 * self.n() + self.layout.diagnostic_names.len() + j)
     }
 
+    /// Envelope of the deflection `r θm − q` of joint i (link side).
+    pub fn deflection(&self, i: usize) -> Envelope {
+        self.envelope(self.channel(Channel::Deflection(i)))
+    }
+
+    /// Envelope of the deflection norm `‖r ∘ θm − q‖₂`.
+    pub fn deflection_norm(&self) -> Envelope {
+        self.envelope(self.channel(Channel::DeflectionNorm))
+    }
+
     /// Envelope of error norm `which`: 0 `‖e_q‖₂`, 1 `‖r ∘ e_θ‖₂`, 2 deflection.
     pub fn error_norm(&self, which: usize) -> Envelope {
         self.envelope(self.channels - 4 + which)
@@ -181,6 +193,62 @@ impl PlotTrace {
     pub fn input_norm(&self) -> Envelope {
         self.envelope(self.channels - 1)
     }
+
+    /// The index of a signal among the trace's channels.
+    pub(crate) fn channel(&self, c: Channel) -> usize {
+        let n = self.n();
+        let (nd, nz) = (self.layout.diagnostic_names.len(), self.layout.internal_names.len());
+        match c {
+            Channel::X(j) => j,
+            Channel::XDes(j) => 4 * n + j,
+            Channel::U(i) => 8 * n + i,
+            Channel::Diag(j) => 9 * n + j,
+            Channel::Z(j) => 9 * n + nd + j,
+            Channel::Deflection(i) => 9 * n + nd + nz + i,
+            Channel::DeflectionNorm => 10 * n + nd + nz,
+            Channel::ErrorNorm(w) => self.channels - 4 + w,
+            Channel::InputNorm => self.channels - 1,
+        }
+    }
+
+    /// Samples per bucket (a power of two).
+    pub(crate) fn per_bucket(&self) -> usize {
+        self.per
+    }
+
+    /// The time of each bucket's first sample.
+    pub(crate) fn bucket_times(&self) -> &[f64] {
+        &self.t
+    }
+
+    /// Bucket `b` of channel `c`: min, max, sum and count of its finite values.
+    pub(crate) fn cell(&self, b: usize, c: usize) -> (f64, f64, f64, u32) {
+        let o = b * self.channels + c;
+        (self.lo[o], self.hi[o], self.sum[o], self.count[o])
+    }
+}
+
+/// A signal of a [`PlotTrace`] (see [`PlotTrace::channel`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Channel {
+    /// State component j (of 4n).
+    X(usize),
+    /// Desired-state component j (of 4n).
+    XDes(usize),
+    /// Applied input of joint i.
+    U(usize),
+    /// Diagnostic j.
+    Diag(usize),
+    /// Internal state j.
+    Z(usize),
+    /// Deflection `r θm − q` of joint i.
+    Deflection(usize),
+    /// `‖r ∘ θm − q‖₂`.
+    DeflectionNorm,
+    /// Error norm 0 `‖e_q‖₂`, 1 `‖r ∘ e_θ‖₂`, 2 deflection error.
+    ErrorNorm(usize),
+    /// `‖U‖₂`.
+    InputNorm,
 }
 
 impl SampleSink for PlotTrace {
@@ -194,17 +262,23 @@ impl SampleSink for PlotTrace {
         v[8 * n..9 * n].copy_from_slice(s.u);
         let nd = s.diag.len();
         v[9 * n..9 * n + nd].copy_from_slice(s.diag);
-        v[9 * n + nd..9 * n + nd + s.z.len()].copy_from_slice(s.z);
-        let (mut a, mut b, mut d, mut e) = (0.0, 0.0, 0.0, 0.0);
+        let nz = s.z.len();
+        v[9 * n + nd..9 * n + nd + nz].copy_from_slice(s.z);
+        let defl = 9 * n + nd + nz;
+        let (mut a, mut b, mut d, mut e, mut f) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let (x, xd) = (StateRef::split(s.x, n), StateRef::split(s.x_des, n));
         for (i, &ri) in r.iter().enumerate().take(n) {
             let eq = x.q[i] - xd.q[i];
             let et = ri * (x.theta[i] - xd.theta[i]);
+            let di = ri * x.theta[i] - x.q[i];
+            v[defl + i] = di;
             a += eq * eq;
             b += et * et;
             d += (eq - et) * (eq - et);
             e += s.u[i] * s.u[i];
+            f += di * di;
         }
+        v[c - 5] = f.sqrt();
         v[c - 4] = a.sqrt();
         v[c - 3] = b.sqrt();
         v[c - 2] = d.sqrt();

@@ -150,7 +150,7 @@ pub struct RunReport {
     /// The envelopes of every signal (for overlays such as `fjm compare`'s).
     pub trace: PlotTrace,
     /// The samples, thinned to at most [`THINNED_SAMPLES`](crate::run::THINNED_SAMPLES)
-    /// (every 2^j-th; for `report.html`).
+    /// (every 2^j-th; for the replay of `report.html`, whose plots come from `trace`).
     pub record: Record,
     /// Files written (absolute or as given by the output directory).
     pub files: Vec<PathBuf>,
@@ -375,7 +375,7 @@ fn execute_built(loaded: &LoadedScenario, mut sim: Simulation, opts: &ExecuteOpt
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
     if html {
-        crate::html_report::write_run(staging.path(), loaded, crate::html_report::ReportRun::new(&summary, &thinned.record))?;
+        crate::html_report::write_run(staging.path(), loaded, crate::html_report::ReportRun::new(&summary, &thinned.record, &trace))?;
     }
     write_json(&staging.path().join("summary.json"), &summary).map_err(io)?;
     staging.commit().map_err(io)?;

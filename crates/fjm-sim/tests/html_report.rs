@@ -8,7 +8,9 @@ mod common;
 use common::{repo, scratch};
 use fjm_dynamics::{forward_kinematics, Workspace};
 use fjm_sim::html_report::{self, ReportRun};
-use fjm_sim::{execute, ExecuteOptions, LoadedScenario, RunReport, Status};
+use fjm_sim::plot::PlotTrace;
+use fjm_sim::run::Thinned;
+use fjm_sim::{execute, ExecuteOptions, LoadedScenario, Record, RunReport, Sample, SampleSink, Status};
 use serde_json::Value;
 
 fn decode(b64: &str) -> Vec<u8> {
@@ -94,6 +96,85 @@ fn run(l: &LoadedScenario, dir: &std::path::Path) -> RunReport {
     execute(l, &ExecuteOptions { out_dir: dir.to_path_buf(), plots: Some(false), force: true, report: None, ..Default::default() }).unwrap()
 }
 
+/// Series `series` of plot `p`, one per record in `recs` (a compare's runs, in order; one
+/// record: the series of one run), against every sample of the records: the page's
+/// buckets are the plot's `x` (the time of each bucket's first sample, `per_bucket`
+/// samples of the longest record each, shared by all runs); a bucket's min and max are
+/// exactly those of `f` over its samples, its mean their mean; buckets past a run's end
+/// are NaN.
+fn check_buckets(p: &Value, series: usize, recs: &[&Record], f: &dyn Fn(&Record, usize) -> f64) {
+    let per = p["per_bucket"].as_u64().unwrap() as usize;
+    let longest = recs.iter().map(|r| r.len()).max().unwrap();
+    let x = f64s(p["x"].as_str().unwrap());
+    assert!(x.len() <= html_report::PLOT_BUCKETS && x.len() == longest.div_ceil(per), "{} buckets of {per}", x.len());
+    assert!(per.is_power_of_two() && per > 1, "{per}");
+    let long = recs.iter().find(|r| r.len() == longest).unwrap();
+    for (j, &xj) in x.iter().enumerate() {
+        assert_eq!(xj, long.t[j * per], "bucket {j} starts at sample {}", j * per);
+    }
+    for (run, rec) in recs.iter().enumerate() {
+        let s = &p["series"][series + run];
+        assert_eq!(s["run"].as_u64().unwrap() as usize, if recs.len() > 1 { run } else { 0 });
+        let (mid, lo, hi) = (f32s(s["mid"].as_str().unwrap()), f32s(s["lo"].as_str().unwrap()), f32s(s["hi"].as_str().unwrap()));
+        assert_eq!((mid.len(), lo.len(), hi.len()), (x.len(), x.len(), x.len()));
+        for j in 0..x.len() {
+            let v: Vec<f64> = (j * per..((j + 1) * per).min(rec.len())).map(|k| f(rec, k)).collect();
+            if v.is_empty() {
+                assert!(mid[j].is_nan() && lo[j].is_nan() && hi[j].is_nan(), "run {run} bucket {j} is past its end");
+                continue;
+            }
+            assert_eq!(lo[j], v.iter().cloned().fold(f64::INFINITY, f64::min) as f32, "run {run} bucket {j} min");
+            assert_eq!(hi[j], v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) as f32, "run {run} bucket {j} max");
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            assert!((f64::from(mid[j]) - mean).abs() <= 1e-6 * mean.abs().max(1e-3), "run {run} bucket {j} mean {} vs {mean}", mid[j]);
+        }
+    }
+}
+
+/// `rec` with an input of ±5 that flips sign every sample on every joint and the link angles
+/// shifted by ±0.01 rad in the same rhythm (so the deflections chatter too).
+fn chattering(mut rec: Record) -> Record {
+    let n = rec.n();
+    for k in 0..rec.len() {
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        for i in 0..n {
+            rec.u[k * n + i] = 5.0 * sign;
+            rec.x[k * 4 * n + i] += 0.01 * sign;
+        }
+    }
+    rec
+}
+
+/// The first `len` samples of `rec`.
+fn truncated(mut rec: Record, len: usize) -> Record {
+    let (n, m, nz) = (rec.n(), rec.diagnostic_names.len(), rec.internal_names.len());
+    rec.t.truncate(len);
+    rec.x.truncate(len * 4 * n);
+    rec.x_des.truncate(len * 4 * n);
+    rec.u.truncate(len * n);
+    rec.diag.truncate(len * m);
+    rec.z.truncate(len * nz);
+    rec
+}
+
+/// What `fjm run` keeps of a record: its trace (plots) and its thinned record (replay).
+fn sinks(rec: &Record) -> (PlotTrace, Thinned) {
+    let mut tr = PlotTrace::new(rec);
+    let mut th = Thinned::new(truncated(rec.clone(), 0));
+    for k in 0..rec.len() {
+        let s = Sample { k, t: rec.t[k], x: rec.x(k), x_des: rec.x_des(k), u: rec.u(k), diag: rec.diag(k), z: rec.z(k) };
+        tr.sample(&s);
+        th.sample(&s);
+    }
+    (tr, th)
+}
+
+fn deflection_norm(rec: &Record, k: usize) -> f64 {
+    let n = rec.n();
+    let x = rec.x(k);
+    (0..n).map(|i| (rec.reduction[i] * x[n + i] - x[i]).powi(2)).sum::<f64>().sqrt()
+}
+
 /// The replay's poses are fjm's forward kinematics of q (and of q_d for the ghost) at the
 /// samples the page names, and the samples are spaced at 50 per simulated second.
 fn check_poses(data: &Value, run: usize, rep: &RunReport, l: &LoadedScenario) {
@@ -154,21 +235,78 @@ fn a_run_writes_a_self_contained_report_whose_poses_are_fjms_kinematics() {
     assert_eq!(shapes.len(), 2);
     assert!(shapes.iter().all(|s| s["source"] == "collision" && s["kind"] == "box"));
     assert!(html.contains("drawn from &lt;collision&gt;"));
-    // Plot buckets: the first plot's first series is q_shoulder, min/max/mean of its bucket.
+    // Plot buckets: the first plot's first series is q_shoulder, min/max/mean of every
+    // sample of its bucket (the whole run's, not the thinned record's that feeds the replay).
+    let full = fjm_sim::evaluate(&l).unwrap().0;
+    assert!(full.len() > rep.record.len(), "the replay's record is thinned: {} of {}", rep.record.len(), full.len());
     let p = &data["plots"][0];
-    let per = p["per_bucket"].as_u64().unwrap() as usize;
-    assert_eq!(per, rep.record.len().div_ceil(html_report::PLOT_BUCKETS));
-    let x = f64s(p["x"].as_str().unwrap());
-    let s = &p["series"][0];
-    let (mid, lo, hi) = (f32s(s["mid"].as_str().unwrap()), f32s(s["lo"].as_str().unwrap()), f32s(s["hi"].as_str().unwrap()));
-    for b in [0, x.len() / 2, x.len() - 1] {
-        let k0 = b * per;
-        assert_eq!(x[b], rep.record.t[k0]);
-        let v: Vec<f64> = (k0..(k0 + per).min(rep.record.len())).map(|k| rep.record.x(k)[0]).collect();
-        assert_eq!(lo[b], v.iter().cloned().fold(f64::INFINITY, f64::min) as f32);
-        assert_eq!(hi[b], v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) as f32);
-        assert_eq!(mid[b], (v.iter().sum::<f64>() / v.len() as f64) as f32);
+    check_buckets(p, 0, &[&full], &|rec: &Record, k| rec.x(k)[0]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn chattering_that_flips_sign_every_sample_shows_its_whole_band() {
+    // 2 s at 10 kHz: 20001 samples, more than the thinned record keeps, so it keeps every
+    // other sample, all of one phase of the chattering; the plots must still show both.
+    let dir = scratch("html-chatter");
+    let l = planar2(2.0, "");
+    let rep = run(&l, &dir);
+    let full = chattering(fjm_sim::evaluate(&l).unwrap().0);
+    let (trace, thinned) = sinks(&full);
+    assert!(thinned.record.len() < full.len());
+    assert!((0..thinned.record.len()).all(|k| thinned.record.u(k)[0] == 5.0), "the thinned record holds one phase only");
+    let data = html_report::page_data(&l, &[ReportRun::new(&rep.summary, &thinned.record, &trace)], false).unwrap();
+    let plots = data["plots"].as_array().unwrap();
+    let by_title = |t: &str| plots.iter().find(|p| p["title"].as_str().unwrap().starts_with(t)).unwrap();
+    let input = by_title("control input U");
+    for i in 0..2 {
+        let (lo, hi) = (f32s(input["series"][i]["lo"].as_str().unwrap()), f32s(input["series"][i]["hi"].as_str().unwrap()));
+        // The last bucket holds sample 20000 alone (+5); every other spans −5 … 5.
+        let b = lo.len() - 1;
+        assert!(lo[..b].iter().all(|&v| v == -5.0) && hi[..b].iter().all(|&v| v == 5.0), "joint {i}: every bucket spans −5 … 5");
+        assert_eq!((lo[b], hi[b]), (5.0, 5.0));
+        check_buckets(input, i, &[&full], &|r: &Record, k| r.u(k)[i]);
     }
+    let defl = by_title("joint deflection");
+    for i in 0..2 {
+        check_buckets(defl, i, &[&full], &|r: &Record, k| r.reduction[i] * r.x(k)[2 + i] - r.x(k)[i]);
+        let (lo, hi) = (f32s(defl["series"][i]["lo"].as_str().unwrap()), f32s(defl["series"][i]["hi"].as_str().unwrap()));
+        let b = lo.len() - 1;
+        assert!(lo[..b].iter().zip(&hi[..b]).all(|(l, h)| h - l > 0.019), "joint {i}: the ±0.01 rad chattering is a band");
+    }
+    check_buckets(by_title("motor angles"), 2, &[&full], &|r: &Record, k| r.reduction[1] * r.x(k)[3]);
+    check_buckets(by_title("error norms"), 0, &[&full], &|r: &Record, k| {
+        (0..2).map(|i| (r.x(k)[i] - r.x_des(k)[i]).powi(2)).sum::<f64>().sqrt()
+    });
+    // The replay's deflection colour is scaled by the largest |deflection| of every sample.
+    for i in 0..2 {
+        let m = (0..full.len()).map(|k| (full.reduction[i] * full.x(k)[2 + i] - full.x(k)[i]).abs()).fold(0.0, f64::max);
+        assert_eq!(data["deflection_max"][i].as_f64().unwrap(), m);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_compare_shares_its_buckets_between_runs_of_different_lengths() {
+    // A whole run (20001 samples) and one that stopped after 3001: the short one's buckets
+    // are the long one's, holding the same samples, and empty past its end.
+    let dir = scratch("html-compare-buckets");
+    let l = planar2(2.0, "");
+    let rep = run(&l, &dir);
+    let long = chattering(fjm_sim::evaluate(&l).unwrap().0);
+    let short = truncated(long.clone(), 3001);
+    let ((tl, hl), (ts, hs)) = (sinks(&long), sinks(&short));
+    let runs = [
+        ReportRun { label: "long", summary: &rep.summary, record: &hl.record, trace: &tl, gains_source: None },
+        ReportRun { label: "short", summary: &rep.summary, record: &hs.record, trace: &ts, gains_source: None },
+    ];
+    let data = html_report::page_data(&l, &runs, true).unwrap();
+    let plots = data["plots"].as_array().unwrap();
+    assert_eq!(plots.len(), 4);
+    let recs = [&long, &short];
+    check_buckets(&plots[0], 0, &recs, &|r: &Record, k| (0..2).map(|i| (r.x(k)[i] - r.x_des(k)[i]).powi(2)).sum::<f64>().sqrt());
+    check_buckets(&plots[2], 0, &recs, &deflection_norm);
+    check_buckets(&plots[3], 0, &recs, &|r: &Record, k| r.u(k).iter().map(|u| u * u).sum::<f64>().sqrt());
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -220,7 +358,7 @@ fn a_compare_puts_the_controllers_side_by_side() {
     }
     let runs: Vec<ReportRun> = reports
         .iter()
-        .map(|(k, r, _)| ReportRun { label: k, summary: &r.summary, record: &r.record, gains_source: Some("defaults") })
+        .map(|(k, r, _)| ReportRun { label: k, summary: &r.summary, record: &r.record, trace: &r.trace, gains_source: Some("defaults") })
         .collect();
     let path = html_report::write_compare(&dir, &l, &runs).unwrap();
     let html = std::fs::read_to_string(path).unwrap();

@@ -7,7 +7,7 @@ mod common;
 use common::{planar2, MotorPd};
 use fjm_control::{ConsistentReference, LinkTrajectory, Reference, Signal};
 use fjm_plant::{Channel, Disturbances, Term};
-use fjm_sim::{Clock, Simulation};
+use fjm_sim::{Clock, SampleSink, Simulation};
 
 fjm_testkit::counting_allocator!();
 
@@ -81,4 +81,28 @@ fn the_stepper_and_its_plant_step_do_not_allocate() {
     });
     assert_eq!(n, 0, "the stepper allocated {n} times");
     assert!(st.x().iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn the_sinks_of_a_run_do_not_allocate_per_sample() {
+    // What `fjm run` feeds besides the files: the plot trace (the PNGs' and report.html's
+    // envelopes) and the thinned record (the replay). 40 000 samples make the trace merge
+    // its buckets four times and the thinned record halve itself twice.
+    let sim = simulation(10, Box::new(MotorPd::new(2, 0.05, 2e-3)), 1e-3);
+    let layout = sim.layout();
+    let mut trace = fjm_sim::plot::PlotTrace::new(&layout);
+    let mut thinned = fjm_sim::run::Thinned::new(layout.clone());
+    let (x, xd, u) = ([0.1, 0.2, 0.3, 0.4, 0.0, 0.0, 0.0, 0.0], [0.0; 8], [1.0, -1.0]);
+    let (diag, z) = (vec![0.5; layout.diagnostic_names.len()], vec![0.0; layout.internal_names.len()]);
+    let mut sinks = (&mut trace, &mut thinned);
+    let n = fjm_testkit::alloc::allocations(|| {
+        for k in 0..40_000 {
+            let s = fjm_sim::Sample { k, t: k as f64 * 1e-3, x: &x, x_des: &xd, u: &u, diag: &diag, z: &z };
+            sinks.sample(&s);
+        }
+    });
+    assert_eq!(n, 0, "the sinks allocated {n} times");
+    assert_eq!(trace.samples(), 40_000);
+    assert_eq!(trace.deflection(0).per_bucket, 16);
+    assert!(thinned.record.len() <= fjm_sim::run::THINNED_SAMPLES);
 }

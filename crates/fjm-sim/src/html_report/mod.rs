@@ -11,7 +11,9 @@
 //! poses (the page draws exactly fjm's poses), f32 for the plots.
 //!
 //! Size: plots are reduced to at most [`PLOT_BUCKETS`] time buckets (mean line, min/max band
-//! when a bucket holds more than one sample); the replay keeps at most
+//! when a bucket holds more than one sample), merged from a run's [`PlotTrace`], so the band
+//! holds every sample's extremes (chattering that flips sign every sample shows as a band);
+//! in a compare the runs share the buckets of the longest run. The replay keeps at most
 //! [`scene::REPLAY_FPS`] frames per simulated second ([`scene::replay_frames`]); meshes are
 //! embedded up to [`scene::MESH_BUDGET_BYTES`].
 
@@ -26,6 +28,7 @@ use serde_json::{json, Value};
 
 use crate::metrics::{format_metric as num, format_optional_metric as opt, Metrics};
 use crate::output::atomic_write;
+use crate::plot::{Channel, PlotTrace};
 use crate::report::{RunReport, Status, Summary};
 use crate::run::Record;
 use crate::scenario::LoadedScenario;
@@ -86,21 +89,24 @@ pub struct ReportRun<'a> {
     pub label: &'a str,
     /// Its summary.
     pub summary: &'a Summary,
-    /// Its samples.
+    /// Its samples for the replay (e.g. the [`Thinned`](crate::run::Thinned) record: the
+    /// replay takes at most [`scene::REPLAY_FPS`] frames per simulated second of it).
     pub record: &'a Record,
+    /// The min/max/mean envelopes of every sample, which the plots show.
+    pub trace: &'a PlotTrace,
     /// Where its gains come from (`scenario`, `[controllers.<name>]`, `defaults`), for compare.
     pub gains_source: Option<&'a str>,
 }
 
 impl<'a> ReportRun<'a> {
     /// A run of `fjm run`, labelled with its controller.
-    pub fn new(summary: &'a Summary, record: &'a Record) -> Self {
-        Self { label: &summary.controller, summary, record, gains_source: None }
+    pub fn new(summary: &'a Summary, record: &'a Record, trace: &'a PlotTrace) -> Self {
+        Self { label: &summary.controller, summary, record, trace, gains_source: None }
     }
 
     /// [`ReportRun::new`] of a finished run.
     pub fn of(report: &'a RunReport) -> Self {
-        Self::new(&report.summary, &report.record)
+        Self::new(&report.summary, &report.record, &report.trace)
     }
 }
 
@@ -139,8 +145,10 @@ pub fn page_data(loaded: &LoadedScenario, runs: &[ReportRun<'_>], compare: bool)
     let model = &robot.model;
     let n = model.nv();
     for r in runs {
-        if r.record.n() != n {
-            return Err(HtmlReportError::Joints { run: r.label.to_string(), got: r.record.n(), expected: n });
+        for got in [r.record.n(), r.trace.layout().n()] {
+            if got != n {
+                return Err(HtmlReportError::Joints { run: r.label.to_string(), got, expected: n });
+            }
         }
     }
     let collision = loaded.scenario.collision.as_ref();
@@ -152,9 +160,14 @@ pub fn page_data(loaded: &LoadedScenario, runs: &[ReportRun<'_>], compare: bool)
         let rec = r.record;
         let frames = scene::replay_frames(&rec.t);
         let defl: Vec<f64> = frames.iter().flat_map(|&k| (0..n).map(move |i| deflection(rec, k, i))).collect();
-        for (j, d) in defl.iter().enumerate() {
-            if d.is_finite() {
-                deflection_max[j % n] = deflection_max[j % n].max(d.abs());
+        // The largest |deflection| of every sample (the trace's), not only of the frames.
+        for (i, m) in deflection_max.iter_mut().enumerate() {
+            let ch = r.trace.channel(Channel::Deflection(i));
+            for b in 0..r.trace.bucket_times().len() {
+                let (lo, hi, _, c) = r.trace.cell(b, ch);
+                if c > 0 {
+                    *m = m.max(lo.abs()).max(hi.abs());
+                }
             }
         }
         let t: Vec<f64> = frames.iter().map(|&k| rec.t[k]).collect();
@@ -181,7 +194,7 @@ pub fn page_data(loaded: &LoadedScenario, runs: &[ReportRun<'_>], compare: bool)
         "deflection_max": deflection_max,
         "runs": run_data,
         "scene": scene,
-        "plots": if compare { compare_plots(runs) } else { run_plots(runs[0].record) },
+        "plots": if compare { compare_plots(runs) } else { run_plots(runs[0].trace) },
         "replay": { "fps": scene::REPLAY_FPS, "max_frames": scene::MAX_REPLAY_FRAMES, "plot_buckets": PLOT_BUCKETS },
     }))
 }
@@ -193,193 +206,191 @@ fn deflection(rec: &Record, k: usize, i: usize) -> f64 {
     rec.reduction[i] * x.theta[i] - x.q[i]
 }
 
-/// Bucket ranges of `len` samples, at most [`PLOT_BUCKETS`].
-fn buckets(len: usize) -> (Vec<std::ops::Range<usize>>, usize) {
-    let per = len.div_ceil(PLOT_BUCKETS).max(1);
-    ((0..len).step_by(per).map(|s| s..(s + per).min(len)).collect(), per)
+/// The page's time buckets, shared by every series of a plot (and, in a compare, by every
+/// run): each is the time of its first sample; a bucket runs to the next one's time.
+struct Grid {
+    x: Vec<f64>,
+    /// Samples per bucket (of the longest run).
+    per: usize,
 }
 
-/// One series: label, run index, colour index, dashed, values by sample.
+impl Grid {
+    /// The buckets of `trace` merged `ceil(B / PLOT_BUCKETS)` at a time, so that there are at
+    /// most [`PLOT_BUCKETS`].
+    fn of(trace: &PlotTrace) -> Self {
+        let t = trace.bucket_times();
+        let f = t.len().div_ceil(PLOT_BUCKETS).max(1);
+        Grid { x: t.iter().step_by(f).copied().collect(), per: trace.per_bucket() * f }
+    }
+
+    /// The grid of the run with the most samples (its buckets hold the most samples, and
+    /// every other run's trace buckets fall inside them when the runs share a clock).
+    fn longest(runs: &[ReportRun<'_>]) -> Self {
+        runs.iter().max_by_key(|r| r.trace.samples()).map_or(Grid { x: Vec::new(), per: 1 }, |r| Grid::of(r.trace))
+    }
+
+    /// The page bucket holding a trace bucket that starts at `t`: the last one starting at
+    /// or before it (the first for an earlier `t`).
+    fn index(&self, t: f64) -> usize {
+        self.x.partition_point(|&x| x <= t).saturating_sub(1)
+    }
+}
+
+/// Which signal of a run's trace a series shows, and a factor applied to it (r for the
+/// motor angles on the link side).
+#[derive(Clone, Copy)]
+struct Signal {
+    channel: Channel,
+    scale: f64,
+}
+
+impl From<Channel> for Signal {
+    fn from(channel: Channel) -> Self {
+        Signal { channel, scale: 1.0 }
+    }
+}
+
+/// One series: label, run, colour index, dashed (a reference: line only), the signal.
 struct SeriesSpec<'a> {
     label: String,
     run: usize,
     color: usize,
     dash: bool,
-    len: usize,
-    value: Box<dyn Fn(usize) -> f64 + 'a>,
+    trace: &'a PlotTrace,
+    signal: Signal,
 }
 
-fn series_json(s: &SeriesSpec<'_>, ranges: &[std::ops::Range<usize>], per: usize) -> Value {
-    let (mut lo, mut hi, mut mid) = (Vec::new(), Vec::new(), Vec::new());
-    for r in ranges {
-        let (mut l, mut h, mut sum, mut cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
-        for k in r.clone().filter(|&k| k < s.len) {
-            let v = (s.value)(k);
-            if v.is_finite() {
-                l = l.min(v);
-                h = h.max(v);
-                sum += v;
-                cnt += 1;
-            }
+/// The series on the grid: each of the trace's buckets goes into the page bucket that
+/// holds its first sample, so a page bucket's min and max are those of every sample in it
+/// (not of a subsample) and its mean is their mean. Buckets without a finite value (after
+/// a run's end, or all non-finite) are NaN.
+fn series_json(s: &SeriesSpec<'_>, grid: &Grid) -> Value {
+    let m = grid.x.len();
+    let (mut lo, mut hi, mut sum, mut cnt) = (vec![f64::INFINITY; m], vec![f64::NEG_INFINITY; m], vec![0.0; m], vec![0u64; m]);
+    let ch = s.trace.channel(s.signal.channel);
+    for (b, &tb) in s.trace.bucket_times().iter().enumerate() {
+        let (l, h, su, c) = s.trace.cell(b, ch);
+        if c == 0 || m == 0 {
+            continue;
         }
-        let (a, b, c) = if cnt > 0 { (l, h, sum / cnt as f64) } else { (f64::NAN, f64::NAN, f64::NAN) };
-        lo.push(a as f32);
-        hi.push(b as f32);
+        let j = grid.index(tb);
+        lo[j] = lo[j].min(l);
+        hi[j] = hi[j].max(h);
+        sum[j] += su;
+        cnt[j] += u64::from(c);
+    }
+    let k = s.signal.scale;
+    let (mut out_lo, mut out_hi, mut mid) = (Vec::with_capacity(m), Vec::with_capacity(m), Vec::with_capacity(m));
+    for j in 0..m {
+        let (a, b, c) = if cnt[j] > 0 {
+            let (a, b) = if k < 0.0 { (k * hi[j], k * lo[j]) } else { (k * lo[j], k * hi[j]) };
+            (a, b, k * sum[j] / cnt[j] as f64)
+        } else {
+            (f64::NAN, f64::NAN, f64::NAN)
+        };
+        out_lo.push(a as f32);
+        out_hi.push(b as f32);
         mid.push(c as f32);
     }
-    let band = per > 1 && !s.dash;
+    let band = grid.per > 1 && !s.dash;
     json!({
         "label": s.label, "run": s.run, "color": s.color, "dash": s.dash,
         "mid": b64::f32s(&mid),
-        "lo": band.then(|| b64::f32s(&lo)),
-        "hi": band.then(|| b64::f32s(&hi)),
+        "lo": band.then(|| b64::f32s(&out_lo)),
+        "hi": band.then(|| b64::f32s(&out_hi)),
     })
 }
 
-fn plot_json(title: &str, ylabel: &str, log: bool, t: &[f64], series: &[SeriesSpec<'_>]) -> Value {
-    let (ranges, per) = buckets(t.len());
-    let x: Vec<f64> = ranges.iter().map(|r| t[r.start]).collect();
+fn plot_json(title: &str, ylabel: &str, log: bool, grid: &Grid, series: &[SeriesSpec<'_>]) -> Value {
     json!({
-        "title": title, "ylabel": ylabel, "log": log, "per_bucket": per,
-        "x": b64::f64s(&x),
-        "series": series.iter().map(|s| series_json(s, &ranges, per)).collect::<Vec<_>>(),
+        "title": title, "ylabel": ylabel, "log": log, "per_bucket": grid.per,
+        "x": b64::f64s(&grid.x),
+        "series": series.iter().map(|s| series_json(s, grid)).collect::<Vec<_>>(),
     })
 }
 
-fn norm(v: impl Iterator<Item = f64>) -> f64 {
-    v.map(|x| x * x).sum::<f64>().sqrt()
-}
-
-/// ‖q − q_d‖, ‖r(θm − θm_d)‖, ‖(rθm − q) − (rθm_d − q_d)‖ at sample k.
-fn error_norms(rec: &Record, k: usize) -> [f64; 3] {
-    let n = rec.n();
-    let (x, d) = (StateRef::split(rec.x(k), n), StateRef::split(rec.x_des(k), n));
-    let r = &rec.reduction;
-    [
-        norm((0..n).map(|i| x.q[i] - d.q[i])),
-        norm((0..n).map(|i| r[i] * (x.theta[i] - d.theta[i]))),
-        norm((0..n).map(|i| (r[i] * x.theta[i] - x.q[i]) - (r[i] * d.theta[i] - d.q[i]))),
-    ]
-}
-
-type SampleFn<'a> = &'a dyn Fn(usize, usize) -> f64;
-
-/// One series per joint of `f(k, i)`, each followed by its dashed desired `des(k, i)`.
-fn per_joint<'a>(rec: &'a Record, f: SampleFn<'a>, des: Option<SampleFn<'a>>) -> Vec<SeriesSpec<'a>> {
-    let len = rec.len();
+/// One series per joint of `f(i)`, each followed by its dashed desired `des(i)`.
+fn per_joint<'a>(tr: &'a PlotTrace, f: &dyn Fn(usize) -> Signal, des: Option<&dyn Fn(usize) -> Signal>) -> Vec<SeriesSpec<'a>> {
     let mut v = Vec::new();
-    for (i, name) in rec.joint_names.iter().enumerate() {
-        v.push(SeriesSpec { label: name.clone(), run: 0, color: i, dash: false, len, value: Box::new(move |k| f(k, i)) });
+    for (i, name) in tr.layout().joint_names.iter().enumerate() {
+        v.push(SeriesSpec { label: name.clone(), run: 0, color: i, dash: false, trace: tr, signal: f(i) });
         if let Some(d) = des {
-            v.push(SeriesSpec { label: format!("{name} desired"), run: 0, color: i, dash: true, len, value: Box::new(move |k| d(k, i)) });
+            v.push(SeriesSpec { label: format!("{name} desired"), run: 0, color: i, dash: true, trace: tr, signal: d(i) });
         }
     }
     v
 }
 
-fn run_plots(rec: &Record) -> Vec<Value> {
-    let n = rec.n();
-    let len = rec.len();
-    let r = &rec.reduction;
+fn run_plots(tr: &PlotTrace) -> Vec<Value> {
+    let layout = tr.layout();
+    let n = layout.n();
+    let r = &layout.reduction;
+    let grid = Grid::of(tr);
+    let g = &grid;
+    // The state is (q, θm, q̇, θ̇m): θm of joint i is component n + i.
+    let motor = |c: fn(usize) -> Channel| move |i: usize| Signal { channel: c(n + i), scale: r[i] };
     let mut plots = vec![
         plot_json(
             "link angles q (dashed: desired)",
             "rad",
             false,
-            &rec.t,
-            &per_joint(rec, &|k, i| rec.x(k)[i], Some(&|k, i| rec.x_des(k)[i])),
+            g,
+            &per_joint(tr, &|i| Channel::X(i).into(), Some(&|i| Channel::XDes(i).into())),
         ),
         plot_json(
             "motor angles, link side r·θm (dashed: desired)",
             "rad",
             false,
-            &rec.t,
-            &per_joint(
-                rec,
-                &|k, i| r[i] * StateRef::split(rec.x(k), n).theta[i],
-                Some(&|k, i| r[i] * StateRef::split(rec.x_des(k), n).theta[i]),
-            ),
+            g,
+            &per_joint(tr, &motor(Channel::X), Some(&motor(Channel::XDes))),
         ),
-        plot_json("joint deflection r·θm − q", "rad", false, &rec.t, &per_joint(rec, &|k, i| deflection(rec, k, i), None)),
+        plot_json("joint deflection r·θm − q", "rad", false, g, &per_joint(tr, &|i| Channel::Deflection(i).into(), None)),
         plot_json(
-            &format!("control input U [{}]", rec.input_units.first().map_or("", String::as_str)),
-            &rec.input_units.first().cloned().unwrap_or_default(),
+            &format!("control input U [{}]", layout.input_units.first().map_or("", String::as_str)),
+            &layout.input_units.first().cloned().unwrap_or_default(),
             false,
-            &rec.t,
-            &per_joint(rec, &|k, i| rec.u(k)[i], None),
+            g,
+            &per_joint(tr, &|i| Channel::U(i).into(), None),
         ),
     ];
-    let sl = rec.sliding_indices();
+    let one = |label: &str, color: usize, channel: Channel| SeriesSpec {
+        label: label.to_string(),
+        run: 0,
+        color,
+        dash: false,
+        trace: tr,
+        signal: channel.into(),
+    };
+    let sl = layout.sliding_indices();
     if !sl.is_empty() {
-        let s: Vec<SeriesSpec<'_>> = sl
-            .iter()
-            .enumerate()
-            .map(|(c, &d)| SeriesSpec {
-                label: rec.diagnostic_names[d].clone(),
-                run: 0,
-                color: c,
-                dash: false,
-                len,
-                value: Box::new(move |k| rec.diag(k)[d]),
-            })
-            .collect();
-        plots.push(plot_json("sliding variables s", "rad/s", false, &rec.t, &s));
+        let s: Vec<SeriesSpec<'_>> =
+            sl.iter().enumerate().map(|(c, &d)| one(&layout.diagnostic_names[d], c, Channel::Diag(d))).collect();
+        plots.push(plot_json("sliding variables s", "rad/s", false, g, &s));
     }
-    let est: Vec<SeriesSpec<'_>> = rec
-        .estimate_indices()
-        .into_iter()
-        .enumerate()
-        .map(|(c, (z, name))| SeriesSpec {
-            label: name.to_string(),
-            run: 0,
-            color: c + 2,
-            dash: false,
-            len,
-            value: Box::new(move |k| rec.z(k)[z]),
-        })
-        .collect();
+    let est: Vec<SeriesSpec<'_>> =
+        layout.estimate_indices().into_iter().enumerate().map(|(c, (z, name))| one(name, c + 2, Channel::Z(z))).collect();
     if !est.is_empty() {
-        plots.push(plot_json("adaptive estimates", "", false, &rec.t, &est));
+        plots.push(plot_json("adaptive estimates", "", false, g, &est));
     }
     let names = ["‖q − q_d‖", "‖r(θm − θm_d)‖", "deflection error"];
-    let errs: Vec<SeriesSpec<'_>> = (0..3)
-        .map(|e| SeriesSpec {
-            label: names[e].to_string(),
-            run: 0,
-            color: e,
-            dash: false,
-            len,
-            value: Box::new(move |k| error_norms(rec, k)[e]),
-        })
-        .collect();
-    plots.push(plot_json("error norms (log scale)", "rad", true, &rec.t, &errs));
+    let errs: Vec<SeriesSpec<'_>> = (0..3).map(|e| one(names[e], e, Channel::ErrorNorm(e))).collect();
+    plots.push(plot_json("error norms (log scale)", "rad", true, g, &errs));
     plots
 }
 
 fn compare_plots(runs: &[ReportRun<'_>]) -> Vec<Value> {
-    let Some(longest) = runs.iter().max_by_key(|r| r.record.len()) else { return Vec::new() };
-    let t = &longest.record.t;
-    let each = |f: fn(&Record, usize) -> f64| -> Vec<SeriesSpec<'_>> {
+    let grid = Grid::longest(runs);
+    let each = |channel: Channel| -> Vec<SeriesSpec<'_>> {
         runs.iter()
             .enumerate()
-            .map(|(c, r)| {
-                let rec = r.record;
-                SeriesSpec {
-                    label: r.label.to_string(),
-                    run: c,
-                    color: c,
-                    dash: false,
-                    len: rec.len(),
-                    value: Box::new(move |k| f(rec, k)),
-                }
-            })
+            .map(|(c, r)| SeriesSpec { label: r.label.to_string(), run: c, color: c, dash: false, trace: r.trace, signal: channel.into() })
             .collect()
     };
     vec![
-        plot_json("link error ‖q − q_d‖ (log scale)", "rad", true, t, &each(|r, k| error_norms(r, k)[0])),
-        plot_json("motor error ‖r(θm − θm_d)‖ (log scale)", "rad", true, t, &each(|r, k| error_norms(r, k)[1])),
-        plot_json("deflection ‖r·θm − q‖", "rad", false, t, &each(|r, k| norm((0..r.n()).map(|i| deflection(r, k, i))))),
-        plot_json("input ‖U‖₂", "", false, t, &each(|r, k| norm(r.u(k).iter().copied()))),
+        plot_json("link error ‖q − q_d‖ (log scale)", "rad", true, &grid, &each(Channel::ErrorNorm(0))),
+        plot_json("motor error ‖r(θm − θm_d)‖ (log scale)", "rad", true, &grid, &each(Channel::ErrorNorm(1))),
+        plot_json("deflection ‖r·θm − q‖", "rad", false, &grid, &each(Channel::DeflectionNorm)),
+        plot_json("input ‖U‖₂", "", false, &grid, &each(Channel::InputNorm)),
     ]
 }
 
