@@ -335,7 +335,8 @@ pub const THINNED_SAMPLES: usize = 1 << 14;
 
 /// A [`Record`] of every 2^j-th sample, j growing so that it never holds more than
 /// [`THINNED_SAMPLES`] (when full, every other sample is dropped and the stride doubles):
-/// bounded memory for what needs samples rather than envelopes (`report.html`).
+/// bounded memory for what needs samples rather than envelopes (the 3-D replay of
+/// `report.html`; its plots come from the [`PlotTrace`](crate::plot::PlotTrace)).
 #[derive(Clone, Debug)]
 pub struct Thinned {
     /// The samples kept.

@@ -1,7 +1,8 @@
 //! Issue 13: `report.html`. Written for shipped scenarios (a run, a compare, a diverged run,
 //! one with obstacles), well formed, no network reference, under the size budget, and its
 //! data is fjm's: the replay's poses are the forward kinematics of the recorded angles at
-//! the samples the page names, the plots' buckets are the record's min/max/mean.
+//! the samples the page names, the plots' buckets are the min/max/mean of every sample of
+//! the run (not of the thinned record the replay uses), shared by the runs of a compare.
 
 mod common;
 

@@ -363,8 +363,7 @@ fn run_plots(tr: &PlotTrace) -> Vec<Value> {
     };
     let sl = layout.sliding_indices();
     if !sl.is_empty() {
-        let s: Vec<SeriesSpec<'_>> =
-            sl.iter().enumerate().map(|(c, &d)| one(&layout.diagnostic_names[d], c, Channel::Diag(d))).collect();
+        let s: Vec<SeriesSpec<'_>> = sl.iter().enumerate().map(|(c, &d)| one(&layout.diagnostic_names[d], c, Channel::Diag(d))).collect();
         plots.push(plot_json("sliding variables s", "rad/s", false, g, &s));
     }
     let est: Vec<SeriesSpec<'_>> =
