@@ -347,6 +347,43 @@ fn a_diverged_run_says_so_and_shows_what_it_has() {
 }
 
 #[test]
+fn an_interrupted_run_says_so_and_shows_what_it_has() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    // Stopped before its second sample (the flag set before the start), and stopped while it
+    // runs (a 100 s run, the flag set after 0.3 s of wall time).
+    for delay in [None, Some(std::time::Duration::from_millis(300))] {
+        let dir = scratch("html-interrupted");
+        let l = planar2(100.0, "");
+        let stop = Arc::new(AtomicBool::new(delay.is_none()));
+        let setter = delay.map(|d| {
+            let s = stop.clone();
+            std::thread::spawn(move || {
+                std::thread::sleep(d);
+                s.store(true, Ordering::Relaxed);
+            })
+        });
+        let opts = ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: true, stop: Some(stop), ..Default::default() };
+        let rep = execute(&l, &opts).unwrap();
+        if let Some(h) = setter {
+            h.join().unwrap();
+        }
+        assert_eq!(rep.summary.status, Status::Interrupted);
+        let samples = rep.summary.metrics.samples;
+        assert!(if delay.is_none() { samples == 1 } else { samples > 1 && samples < 1_000_001 }, "{samples} samples");
+        let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+        check_well_formed(&html);
+        let said = format!("interrupted (results up to t = {} s)", fjm_sim::metrics::format_metric(rep.summary.metrics.duration));
+        assert!(html.contains(&said), "the header says: {said}");
+        let data = page_json(&html);
+        check_poses(&data, 0, &rep, &l);
+        let p = &data["plots"][0];
+        assert_eq!(f64s(p["x"].as_str().unwrap()).len(), samples.div_ceil(p["per_bucket"].as_u64().unwrap() as usize));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
+
+#[test]
 fn a_compare_puts_the_controllers_side_by_side() {
     let dir = scratch("html-compare");
     let l = planar2(0.5, "");
