@@ -14,7 +14,7 @@ use fjm_control::{build_controller, ConsistentReference, ControllerSpec, LinkTra
 use fjm_dynamics::random::{random_model, SplitMix64, Topology};
 use fjm_dynamics::{aba, Workspace};
 use fjm_plant::state::StateRef;
-use fjm_plant::{DisturbanceInputs, Drive, FjmModel, PlantWorkspace, Rk4};
+use fjm_plant::{DisturbanceInputs, Drive, FjmModel, MotorTorqueDrive, PlantWorkspace, Rk4};
 
 const STATES: usize = 1000;
 
@@ -29,7 +29,17 @@ fn systems() -> Vec<(String, FjmModel)> {
     }
     for n in [2usize, 7, 64] {
         let m = random_model(n, 100 + n as u64, Topology::Chain, false);
-        let d = (0..n).map(|_| Drive::motor_torque(2e-5, 100.0, 2000.0, 2e-5, 0.05)).collect();
+        let d = (0..n)
+            .map(|_| {
+                Drive::motor_torque(MotorTorqueDrive {
+                    rotor_inertia: 2e-5,
+                    gear_ratio: 100.0,
+                    stiffness: 2000.0,
+                    motor_damping: 2e-5,
+                    link_damping: 0.05,
+                })
+            })
+            .collect();
         out.push((format!("chain{n}"), FjmModel::new(m, d).expect("n drives")));
     }
     out

@@ -84,7 +84,7 @@ fn the_report_renders_in_chromium_and_draws_fjms_poses() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string(repo.join("scenarios/planar2_tracking.toml")).unwrap().replace("duration = 10.0", "duration = 2.0");
-    let loaded = LoadedScenario::from_str(&text, "planar2 2 s", repo.join("scenarios")).unwrap();
+    let loaded = LoadedScenario::from_toml_str(&text, "planar2 2 s", repo.join("scenarios")).unwrap();
     let out = dir.join("out");
     let rep =
         execute(&loaded, &ExecuteOptions { out_dir: out.clone(), plots: Some(false), force: false, report: None, ..Default::default() })

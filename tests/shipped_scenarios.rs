@@ -63,7 +63,7 @@ fn near(what: &str, got: f64, want: f64) -> Result<(), String> {
 
 fn check(rel: &str, expect: &Expect) -> Result<String, String> {
     let loaded = LoadedScenario::from_path(repo().join(rel)).map_err(|e| e.to_string())?;
-    let (_, m, divergence, _, wall) = evaluate(&loaded).map_err(|e| e.to_string())?;
+    let fjm::sim::Evaluation { metrics: m, divergence, wall_time_s: wall, .. } = evaluate(&loaded).map_err(|e| e.to_string())?;
     match (expect, divergence) {
         (Expect::Ok { link_rms_after, deflection_rms, input_rms }, None) => {
             let link = m.link_error.rms_after_transient.ok_or("no samples after the transient")?;

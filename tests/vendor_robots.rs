@@ -49,7 +49,7 @@ fn vendor_robots_track_with_default_gains() {
                 let Some((path, target)) = cases.get(k) else { break };
                 let loaded = shortened(path, 6.0);
                 let pre = precheck(&loaded).unwrap_or_else(|e| panic!("{path}: {e}"));
-                let (_, metrics, divergence, _, _) = evaluate(&loaded).unwrap_or_else(|e| panic!("{path}: {e}"));
+                let fjm::sim::Evaluation { metrics, divergence, .. } = evaluate(&loaded).unwrap_or_else(|e| panic!("{path}: {e}"));
                 let rms = metrics.link_error.rms_after_transient.unwrap_or(f64::INFINITY);
                 let mut f = failures.lock().unwrap();
                 if !pre.passed() {
@@ -135,7 +135,7 @@ fn precheck_verdict_agrees_with_the_simulation_on_a_refused_vendor_robot() {
     let pre = precheck(&loaded).unwrap();
     assert!(!pre.passed(), "{}", pre.line());
     assert_eq!(pre.joint_name, "gripper", "{}", pre.line());
-    let (_, _, divergence, _, _) = evaluate(&loaded).unwrap();
+    let divergence = evaluate(&loaded).unwrap().divergence;
     assert!(divergence.is_some(), "the refused design should diverge when forced");
 }
 

@@ -56,7 +56,7 @@ pub const DEFAULT_SCENARIO: &str = include_str!("../../scenarios/planar2_trackin
 pub fn load(path: Option<&Path>, max_steps: Option<f64>, registry: &Arc<Registry>) -> Result<LoadedScenario, CliError> {
     let loaded = match path {
         Some(p) => LoadedScenario::from_path_in(p, max_steps, Arc::clone(registry)),
-        None => LoadedScenario::from_str_in(
+        None => LoadedScenario::from_toml_str_in(
             DEFAULT_SCENARIO,
             "<embedded scenarios/planar2_tracking.toml>",
             Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"),

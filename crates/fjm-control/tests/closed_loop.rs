@@ -126,7 +126,7 @@ fn baselines_run_and_converge_nominal() {
 #[test]
 fn rafsmc_tracks_a_single_flexible_link() {
     use fjm_dynamics::LinkInertia;
-    use fjm_plant::{Drive, Electrics};
+    use fjm_plant::{Drive, Electrics, LumpedVoltageDrive};
     use nalgebra::{Matrix3, Vector3};
     let (m, h, jarm) = (0.1, 0.15, 0.00352);
     let rigid = common::one_link(LinkInertia {
@@ -136,7 +136,14 @@ fn rafsmc_tracks_a_single_flexible_link() {
     });
     let e =
         Electrics { torque_constant: 0.00767, back_emf_constant: 0.00767, resistance: 2.4, motor_efficiency: 0.84, gear_efficiency: 0.89 };
-    let drive = Drive::lumped_voltage(0.0023, 0.07, 1.2485, 0.004, 70.0, e);
+    let drive = Drive::lumped_voltage(LumpedVoltageDrive {
+        inertia: 0.0023,
+        damping: 0.07,
+        stiffness: 1.2485,
+        link_damping: 0.004,
+        gear_ratio: 70.0,
+        electrics: e,
+    });
     let nominal = FjmModel::new(rigid, vec![drive]).unwrap();
     let traj = fjm_control::LinkTrajectory::Signals {
         joints: vec![fjm_control::Signal::Sine { amplitude: 0.8, omega: 0.5, phase: 0.0, offset: 0.0 }],

@@ -10,7 +10,7 @@ use fjm_control::{
     RafsmcConfig, ReferenceSample, SurfaceSpec, Verdict,
 };
 use fjm_dynamics::LinkInertia;
-use fjm_plant::{Drive, FjmModel, PlantWorkspace};
+use fjm_plant::{Drive, FjmModel, MotorTorqueDrive, PlantWorkspace};
 use nalgebra::{Complex, Matrix3, Vector3};
 
 /// One link swinging in a vertical plane (gravity acts: at q ≠ 0 the gravity stiffness is
@@ -22,7 +22,17 @@ fn pendulum() -> FjmModel {
         com: Vector3::new(0.0, l / 2.0, 0.0),
         inertia: Matrix3::from_diagonal(&Vector3::new(m * l * l / 12.0, 1e-6, m * l * l / 12.0)),
     });
-    FjmModel::new(rigid, vec![Drive::motor_torque(1e-5, 50.0, 5.0, 1e-5, 0.01)]).unwrap()
+    FjmModel::new(
+        rigid,
+        vec![Drive::motor_torque(MotorTorqueDrive {
+            rotor_inertia: 1e-5,
+            gear_ratio: 50.0,
+            stiffness: 5.0,
+            motor_damping: 1e-5,
+            link_damping: 0.01,
+        })],
+    )
+    .unwrap()
 }
 
 fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {

@@ -141,10 +141,69 @@ pub struct Drive {
     pub electrics: Option<Electrics>,
 }
 
+/// The primitives of a motor-side drive with torque input, by name
+/// ([`Drive::motor_torque`]).
+///
+/// ```
+/// use fjm_plant::{Drive, MotorTorqueDrive};
+/// let d = Drive::motor_torque(MotorTorqueDrive {
+///     rotor_inertia: 2e-5,
+///     gear_ratio: 100.0,
+///     stiffness: 2000.0,
+///     motor_damping: 2e-5,
+///     link_damping: 0.05,
+/// });
+/// assert_eq!((d.reduction, d.input_gain, d.gear_ratio), (0.01, 1.0, Some(100.0)));
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotorTorqueDrive {
+    /// `J` \[kg·m²\], motor side.
+    pub rotor_inertia: f64,
+    /// Gear ratio `N` (`r = 1/N`).
+    pub gear_ratio: f64,
+    /// `Ks` \[N·m/rad\], link side.
+    pub stiffness: f64,
+    /// `B` \[N·m·s/rad\], motor side.
+    pub motor_damping: f64,
+    /// Viscous friction on the link side \[N·m·s/rad\].
+    pub link_damping: f64,
+}
+
+/// The quantities of an output-side (lumped, `r = 1`) drive with voltage input, by name
+/// ([`Drive::lumped_voltage`]), as Quanser documents its rotary flexible joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LumpedVoltageDrive {
+    /// Output-side equivalent inertia \[kg·m²\].
+    pub inertia: f64,
+    /// Output-side viscous damping \[N·m·s/rad\] (the drive's `B`).
+    pub damping: f64,
+    /// `Ks` \[N·m/rad\].
+    pub stiffness: f64,
+    /// Viscous friction on the link side \[N·m·s/rad\].
+    pub link_damping: f64,
+    /// Quanser's `K_g`.
+    pub gear_ratio: f64,
+    /// Motor electrics.
+    pub electrics: Electrics,
+}
+
+impl From<MotorTorqueDrive> for Drive {
+    fn from(d: MotorTorqueDrive) -> Self {
+        Drive::motor_torque(d)
+    }
+}
+
+impl From<LumpedVoltageDrive> for Drive {
+    fn from(d: LumpedVoltageDrive) -> Self {
+        Drive::lumped_voltage(d)
+    }
+}
+
 impl Drive {
     /// A motor-side drive with torque input: `J`, gear ratio `N` (`r = 1/N`), `Ks`, `B` and
     /// link damping.
-    pub fn motor_torque(rotor_inertia: f64, gear_ratio: f64, stiffness: f64, motor_damping: f64, link_damping: f64) -> Self {
+    pub fn motor_torque(d: MotorTorqueDrive) -> Self {
+        let MotorTorqueDrive { rotor_inertia, gear_ratio, stiffness, motor_damping, link_damping } = d;
         Self {
             rotor_inertia,
             motor_damping,
@@ -163,7 +222,8 @@ impl Drive {
 
     /// An output-side (lumped, `r = 1`) drive with voltage input and Quanser's electrics:
     /// `K1 = ηg Kg ηm Km / Rm`, `K2 = ηg Kg² ηm Km Kb / Rm`.
-    pub fn lumped_voltage(inertia: f64, damping: f64, stiffness: f64, link_damping: f64, gear_ratio: f64, electrics: Electrics) -> Self {
+    pub fn lumped_voltage(d: LumpedVoltageDrive) -> Self {
+        let LumpedVoltageDrive { inertia, damping, stiffness, link_damping, gear_ratio, electrics } = d;
         Self {
             rotor_inertia: inertia,
             motor_damping: damping,

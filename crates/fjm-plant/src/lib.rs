@@ -36,7 +36,7 @@
 //!
 //! ```
 //! use fjm_dynamics::{JointSpec, JointType, LinkInertia, ModelBuilder};
-//! use fjm_plant::{Drive, FjmModel, PlantWorkspace, DisturbanceInputs};
+//! use fjm_plant::{Drive, FjmModel, MotorTorqueDrive, PlantWorkspace, DisturbanceInputs};
 //! use nalgebra::{Matrix3, Vector3};
 //! let mut b = ModelBuilder::new();
 //! b.add_link("base", None).unwrap();
@@ -45,7 +45,7 @@
 //! b.add_joint(JointSpec { name: "shoulder".into(), kind: JointType::Revolute,
 //!     parent: "base".into(), child: "arm".into(), origin_rotation: Matrix3::identity(),
 //!     origin_position: Vector3::zeros(), axis: Vector3::y(), limits: None }).unwrap();
-//! let plant = FjmModel::new(b.build().unwrap(), vec![Drive::motor_torque(2e-5, 100.0, 2000.0, 2e-5, 0.05)]).unwrap();
+//! let plant = FjmModel::new(b.build().unwrap(), vec![Drive::motor_torque(MotorTorqueDrive { rotor_inertia: 2e-5, gear_ratio: 100.0, stiffness: 2000.0, motor_damping: 2e-5, link_damping: 0.05 })]).unwrap();
 //! let mut ws = PlantWorkspace::new(&plant);
 //! // Static equilibrium at q = 0.3: ẋ = 0.
 //! let (x, u) = plant.equilibrium(&mut ws, &[0.3]);
@@ -72,7 +72,7 @@ pub use drive_file::{
     glob_match, load_drive_file, load_drive_file_report, load_drive_file_with_mimics, parse_drive_file, parse_drive_file_report,
     parse_drive_file_with_mimics, DriveError, DriveFileReport, DriveHint, LimitSource, Location, MimicFollower, Scope,
 };
-pub use drives::{Drive, DriveKind, Electrics, InputKind};
+pub use drives::{Drive, DriveKind, Electrics, InputKind, LumpedVoltageDrive, MotorTorqueDrive};
 pub use error::PlantError;
 pub use fjm_model::{FjmModel, Input, PlantWorkspace};
 pub use imex::{ImexTableau, SpringImex, ARK436, ARS443};

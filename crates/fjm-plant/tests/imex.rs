@@ -5,7 +5,7 @@ mod common;
 
 use common::planar2;
 use fjm_plant::state::StateMut;
-use fjm_plant::{DisturbanceInputs, Drive, FjmModel, ImexTableau, PlantWorkspace, Rk4, SpringImex, ARK436, ARS443};
+use fjm_plant::{DisturbanceInputs, Drive, FjmModel, ImexTableau, MotorTorqueDrive, PlantWorkspace, Rk4, SpringImex, ARK436, ARS443};
 
 /// `x(T)` from `x0` under the constant input `u`: `steps` IMEX steps (or RK4 steps when `rk4`).
 fn run(p: &FjmModel, x0: &[f64], u: &[f64], t_end: f64, steps: usize, imex: Option<ImexTableau>) -> Vec<f64> {
@@ -74,7 +74,13 @@ fn matches_rk4_at_a_small_step_with_the_order_of_the_pair() {
 #[test]
 fn energy_without_damping_drifts_little_and_never_grows() {
     let rigid = fjm_testkit::models::planar2_rigid();
-    let d = Drive::motor_torque(2e-5, 100.0, 2000.0, 0.0, 0.0);
+    let d = Drive::motor_torque(MotorTorqueDrive {
+        rotor_inertia: 2e-5,
+        gear_ratio: 100.0,
+        stiffness: 2000.0,
+        motor_damping: 0.0,
+        link_damping: 0.0,
+    });
     let p = FjmModel::new(rigid, vec![d.clone(), d]).unwrap();
     let (x0, _) = start(&p);
     let u = vec![0.0; 2];

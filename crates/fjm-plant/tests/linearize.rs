@@ -6,12 +6,24 @@ mod common;
 use common::{joint, planar2, rotflex_rigid, G, H, JARM, M};
 use fjm_dynamics::random::SplitMix64;
 use fjm_dynamics::{LinkInertia, ModelBuilder};
-use fjm_plant::{linearize, linearize_exact, modal_analysis, rk4_stability_step, Drive, Eigenvalue, FjmModel, PlantWorkspace, Rk4};
+use fjm_plant::{
+    linearize, linearize_exact, modal_analysis, rk4_stability_step, Drive, Eigenvalue, FjmModel, MotorTorqueDrive, PlantWorkspace, Rk4,
+};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// The rotflex link with a geared motor drive (so that r ≠ 1 shows up in A).
 fn geared_link() -> FjmModel {
-    FjmModel::new(rotflex_rigid(), vec![Drive::motor_torque(2e-6, 50.0, 3.0, 1e-5, 0.004)]).unwrap()
+    FjmModel::new(
+        rotflex_rigid(),
+        vec![Drive::motor_torque(MotorTorqueDrive {
+            rotor_inertia: 2e-6,
+            gear_ratio: 50.0,
+            stiffness: 3.0,
+            motor_damping: 1e-5,
+            link_damping: 0.004,
+        })],
+    )
+    .unwrap()
 }
 
 /// ∂f/∂x of the 1-link plant by hand: A (7) plus the link row of ∂Φ/∂x with
@@ -119,7 +131,17 @@ fn two_inertia_spring_eigenvalues_match_closed_form() {
     .unwrap();
     b.add_joint(joint("j", "base", "disk", Vector3::zeros(), Vector3::z())).unwrap();
     let (jr, n, ks) = (1e-4, 20.0, 300.0);
-    let p = FjmModel::new(b.build().unwrap(), vec![Drive::motor_torque(jr, n, ks, 0.0, 0.0)]).unwrap();
+    let p = FjmModel::new(
+        b.build().unwrap(),
+        vec![Drive::motor_torque(MotorTorqueDrive {
+            rotor_inertia: jr,
+            gear_ratio: n,
+            stiffness: ks,
+            motor_damping: 0.0,
+            link_damping: 0.0,
+        })],
+    )
+    .unwrap();
     let lin = linearize_exact(&p, &[0.0; 4], &[0.0]);
     let modes = lin.modes().unwrap();
     let omega = (ks * (1.0 / inertia + 1.0 / (n * n * jr))).sqrt();

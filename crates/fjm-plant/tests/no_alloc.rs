@@ -4,7 +4,7 @@
 mod common;
 
 use common::planar2;
-use fjm_plant::{Channel, DisturbanceInputs, Disturbances, PlantWorkspace, Rk4, SpringImex, Term, ARK436, ARS443};
+use fjm_plant::{Channel, DisturbanceInputs, Disturbances, MotorTorqueDrive, PlantWorkspace, Rk4, SpringImex, Term, ARK436, ARS443};
 use fjm_testkit::alloc::allocations;
 
 fjm_testkit::counting_allocator!();
@@ -55,7 +55,13 @@ fn hot_calls_do_not_allocate_with_mimic_joints() {
     let rigid = fjm_dynamics::random::random_mimic_model(6, 3, fjm_dynamics::random::Topology::Chain, false);
     let n = rigid.nv();
     assert!(n < rigid.nb());
-    let drive = fjm_plant::Drive::motor_torque(2e-5, 100.0, 2000.0, 2e-5, 0.05);
+    let drive = fjm_plant::Drive::motor_torque(MotorTorqueDrive {
+        rotor_inertia: 2e-5,
+        gear_ratio: 100.0,
+        stiffness: 2000.0,
+        motor_damping: 2e-5,
+        link_damping: 0.05,
+    });
     let p = fjm_plant::FjmModel::new(rigid, vec![drive; n]).unwrap();
     let mut ws = PlantWorkspace::new(&p);
     let (x0, u) = p.equilibrium(&mut ws, &vec![0.2; n]);

@@ -6,12 +6,18 @@ mod common;
 use common::{planar2, planar2_rigid};
 use fjm_dynamics::random::SplitMix64;
 use fjm_dynamics::{bias, crba, Workspace};
-use fjm_plant::{DisturbanceInputs, Drive, FjmModel, PlantWorkspace, Rk4};
+use fjm_plant::{DisturbanceInputs, Drive, FjmModel, MotorTorqueDrive, PlantWorkspace, Rk4};
 use nalgebra::{DMatrix, DVector};
 
 fn undamped_2link() -> FjmModel {
     // N = 5, J = 1e-3, Ks = 200: fastest mode ω ≈ √(Ks (1/D + 1/(N²J))) ≈ 100 rad/s.
-    let d = Drive::motor_torque(1e-3, 5.0, 200.0, 0.0, 0.0);
+    let d = Drive::motor_torque(MotorTorqueDrive {
+        rotor_inertia: 1e-3,
+        gear_ratio: 5.0,
+        stiffness: 200.0,
+        motor_damping: 0.0,
+        link_damping: 0.0,
+    });
     FjmModel::new(planar2_rigid(), vec![d.clone(), d]).unwrap()
 }
 
@@ -142,7 +148,13 @@ fn rigid_reference(p: &FjmModel, q0: &[f64], u: &dyn Fn(f64, &mut [f64]), t_end:
 fn stiff_limit_approaches_rigid_robot_with_reflected_inertia() {
     let q0 = [0.2, -0.3];
     let t_end = 0.4;
-    let base = Drive::motor_torque(1e-3, 10.0, 1.0, 1e-3, 0.05);
+    let base = Drive::motor_torque(MotorTorqueDrive {
+        rotor_inertia: 1e-3,
+        gear_ratio: 10.0,
+        stiffness: 1.0,
+        motor_damping: 1e-3,
+        link_damping: 0.05,
+    });
     let rigid = planar2_rigid();
     // Torque input: hold the initial configuration's equilibrium torque plus a smooth push.
     let mut g0 = [0.0; 2];

@@ -24,13 +24,13 @@ fn load(scenario: &Bound<'_, PyAny>, base_dir: Option<PathBuf>) -> PyResult<Load
     if let Ok(s) = scenario.cast::<PyString>() {
         let s = s.to_cow()?;
         if s.contains('\n') {
-            return LoadedScenario::from_str(&s, "<scenario text>", base()?).map_err(err);
+            return LoadedScenario::from_toml_str(&s, "<scenario text>", base()?).map_err(err);
         }
     }
     if scenario.is_instance_of::<PyDict>() {
         let toml::Value::Table(t) = to_toml("", scenario)? else { unreachable!("a dict is a table") };
         let text = toml::to_string(&t).map_err(|e| ScenarioError::new_err(format!("<scenario dict>: {e}")))?;
-        return LoadedScenario::from_str(&text, "<scenario dict>", base()?).map_err(err);
+        return LoadedScenario::from_toml_str(&text, "<scenario dict>", base()?).map_err(err);
     }
     let path: PathBuf = scenario.extract()?;
     LoadedScenario::from_path(&path).map_err(err)

@@ -46,10 +46,7 @@ pub use controllers::{ControllerTables, CONTROLLER_NAMES};
 pub use metrics::{compute as compute_metrics, Column, ErrorStats, Estimate, Metrics, MetricsAccumulator, MetricsOptions, Reaching};
 pub use precheck::{check_simulation, precheck, reference_configurations, Precheck};
 pub use registry::{ReferenceConfig, Registry, RegistryError};
-pub use report::{
-    evaluate, evaluate_metrics, evaluate_with_collision, execute, execute_with, Evaluation, ExecuteOptions, RunReport, SimError, Status,
-    Summary,
-};
+pub use report::{evaluate, evaluate_metrics, execute, execute_with, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary};
 pub use robot::{load_drives, load_plant, load_robot, LoadError, LoadedRobot};
 pub use run::{Clock, Divergence, Integrator, Outcome, Record, RunResult, Sample, SampleSink, Simulation, Stepper};
 pub use scenario::{

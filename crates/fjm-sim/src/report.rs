@@ -166,15 +166,6 @@ pub fn metrics_options(sc: &Scenario) -> MetricsOptions {
     }
 }
 
-/// Builds and runs a scenario without writing anything: the record, the metrics and the
-/// divergence, if any.
-///
-/// # Errors
-/// [`ScenarioError`] when it cannot be built.
-pub fn evaluate(loaded: &LoadedScenario) -> Result<(Record, Metrics, Option<Divergence>, Clock, f64), ScenarioError> {
-    evaluate_with_collision(loaded).map(|e| (e.record, e.metrics, e.divergence, e.clock, e.wall_time_s))
-}
-
 /// Builds and runs a scenario without writing or keeping anything: its metrics and the
 /// divergence, if any (what a sweep row needs).
 ///
@@ -200,7 +191,7 @@ pub fn evaluate_metrics_until(
     Ok((acc.metrics(), outcome.divergence, outcome.interrupted))
 }
 
-/// What [`evaluate_with_collision`] returns.
+/// What [`evaluate`] returns.
 #[derive(Clone, Debug)]
 pub struct Evaluation {
     /// Every control sample computed.
@@ -217,15 +208,16 @@ pub struct Evaluation {
     pub collision: Option<CollisionSummary>,
 }
 
-/// [`evaluate`] with the `[collision]` checks, when the scenario has the section.
+/// Builds and runs a scenario without writing anything: the record, the metrics, the
+/// divergence if any, and the `[collision]` checks when the scenario has the section.
 ///
 /// # Errors
 /// [`ScenarioError`] when it cannot be built.
-pub fn evaluate_with_collision(loaded: &LoadedScenario) -> Result<Evaluation, ScenarioError> {
+pub fn evaluate(loaded: &LoadedScenario) -> Result<Evaluation, ScenarioError> {
     evaluate_built(loaded, loaded.build()?)
 }
 
-/// [`evaluate_with_collision`] on a simulation already built from `loaded`.
+/// [`evaluate`] on a simulation already built from `loaded`.
 fn evaluate_built(loaded: &LoadedScenario, mut sim: Simulation) -> Result<Evaluation, ScenarioError> {
     let mut monitor = loaded.collision_monitor()?;
     let start = Instant::now();

@@ -13,7 +13,7 @@ fn planar2_with(from: &str, to: &str) -> Result<fjm_sim::Simulation, ScenarioErr
     let text = std::fs::read_to_string(scenarios_dir().join("planar2_tracking.toml")).unwrap();
     assert!(text.contains(from), "the fixture changed: `{from}` not found");
     let text = text.replace(from, to);
-    LoadedScenario::from_str(&text, "planar2_variant.toml", scenarios_dir())?.build()
+    LoadedScenario::from_toml_str(&text, "planar2_variant.toml", scenarios_dir())?.build()
 }
 
 fn refused(from: &str, to: &str, key: &str, what: &str) {

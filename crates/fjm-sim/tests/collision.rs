@@ -5,7 +5,7 @@
 mod common;
 
 use common::{repo, scratch};
-use fjm_sim::{evaluate_with_collision, execute, ExecuteOptions, LoadedScenario, ScenarioError};
+use fjm_sim::{evaluate, execute, ExecuteOptions, LoadedScenario, ScenarioError};
 
 /// planar2 started on the reference q1_d = −A sin(ω t), q2_d = 0 (arm straight), a 0.2 m
 /// thick box whose top face is at z = −0.5; `collision` is the section's body.
@@ -18,7 +18,7 @@ obstacles = [{ kind = "box", name = "floor", size = [2.0, 2.0, 0.2], xyz = [0.0,
 "#;
 
 fn load(text: &str) -> Result<LoadedScenario, ScenarioError> {
-    LoadedScenario::from_str(text, "swing.toml", repo())
+    LoadedScenario::from_toml_str(text, "swing.toml", repo())
 }
 
 /// Link 2's lower edge (0.9 m arm, 0.02 m half thickness) reaches z = −0.5 when
@@ -31,7 +31,7 @@ fn analytic_contact_time() -> f64 {
 
 #[test]
 fn planar2_swing_into_a_box_first_contact_at_the_analytic_time() {
-    let ev = evaluate_with_collision(&load(&scenario(FLOOR)).unwrap()).unwrap();
+    let ev = evaluate(&load(&scenario(FLOOR)).unwrap()).unwrap();
     assert!(ev.divergence.is_none());
     let c = ev.collision.expect("collision summary");
     let first = c.first_contact.as_ref().expect("the arm reaches the box");
@@ -49,7 +49,7 @@ fn planar2_swing_into_a_box_first_contact_at_the_analytic_time() {
 #[test]
 fn stop_at_first_contact_ends_the_record_there_and_check_every_thins_the_checks() {
     let text = scenario(&format!("{FLOOR}stop_at_first_contact = true\ncheck_every = 4\n"));
-    let ev = evaluate_with_collision(&load(&text).unwrap()).unwrap();
+    let ev = evaluate(&load(&text).unwrap()).unwrap();
     let c = ev.collision.unwrap();
     let t = c.first_contact.as_ref().unwrap().t;
     assert!(c.stopped_at_first_contact);
@@ -82,7 +82,7 @@ fn summary_json_has_the_collision_entry_only_with_the_section() {
 #[test]
 fn no_pair_no_contact_gives_nulls() {
     // Self-collision only: planar2's two links are adjacent, so there is nothing to check.
-    let ev = evaluate_with_collision(&load(&scenario("[collision]\nself_collision = true\n")).unwrap()).unwrap();
+    let ev = evaluate(&load(&scenario("[collision]\nself_collision = true\n")).unwrap()).unwrap();
     let c = ev.collision.unwrap();
     assert!(c.first_contact.is_none() && c.min_clearance.is_none() && c.pairs == 0);
 }
@@ -113,10 +113,10 @@ fn srdf_pairs_are_disabled_and_a_missing_srdf_is_named() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("p.srdf"), r#"<robot name="planar2"><disable_collisions link1="link2" link2="link1"/></robot>"#).unwrap();
     let text = scenario(&format!("{FLOOR}srdf = \"p.srdf\"\n"));
-    let l = LoadedScenario::from_str(&text, "swing.toml", &dir).unwrap();
+    let l = LoadedScenario::from_toml_str(&text, "swing.toml", &dir).unwrap();
     assert!(l.collision_monitor().unwrap().is_some());
     let text = scenario(&format!("{FLOOR}srdf = \"missing.srdf\"\n"));
-    let e = LoadedScenario::from_str(&text, "swing.toml", &dir).unwrap().collision_monitor().unwrap_err();
+    let e = LoadedScenario::from_toml_str(&text, "swing.toml", &dir).unwrap().collision_monitor().unwrap_err();
     assert!(e.key() == "collision.srdf" && e.to_string().contains("missing.srdf"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -87,7 +87,7 @@ fn planar2(duration: f64, extra: &str) -> LoadedScenario {
     let text = std::fs::read_to_string(repo().join("scenarios/planar2_tracking.toml")).unwrap();
     let text = text.replace("duration = 10.0", &format!("duration = {duration}"));
     assert!(text.contains(&format!("duration = {duration}")));
-    LoadedScenario::from_str(&format!("{text}\n{extra}"), "planar2 test", repo().join("scenarios")).unwrap()
+    LoadedScenario::from_toml_str(&format!("{text}\n{extra}"), "planar2 test", repo().join("scenarios")).unwrap()
 }
 
 fn run(l: &LoadedScenario, dir: &std::path::Path) -> RunReport {
@@ -278,7 +278,7 @@ fn visual_meshes_and_colours_reach_the_page() {
         .replace("duration = 10.0", "duration = 0.05")
         .replace("../robots/planar2/planar2.urdf", &dir.join("robot.urdf").display().to_string())
         .replace("../robots/planar2/planar2.drives.toml", &repo().join("robots/planar2/planar2.drives.toml").display().to_string());
-    let l = LoadedScenario::from_str(&text, "visual test", repo().join("scenarios")).unwrap();
+    let l = LoadedScenario::from_toml_str(&text, "visual test", repo().join("scenarios")).unwrap();
     std::fs::write(dir.join("part.dae"), "<COLLADA/>").unwrap();
     std::fs::write(dir.join("tet.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n").unwrap();
     run(&l, &dir.join("out"));

@@ -14,7 +14,7 @@ fn panda(seconds: f64, integrator: &str, step: f64) -> LoadedScenario {
         .replace("duration = 10.0", &format!("duration = {seconds}"))
         .replace("control_rate = 10000.0", "control_rate = 1000.0")
         .replace("plant_step = 1e-4", &format!("plant_step = {step:e}\nintegrator = \"{integrator}\""));
-    LoadedScenario::from_str(&text, "panda_1khz.toml", repo().join("scenarios")).unwrap()
+    LoadedScenario::from_toml_str(&text, "panda_1khz.toml", repo().join("scenarios")).unwrap()
 }
 
 /// Per IMEX step: the max over samples and joints of |q_imex − q_rk4| and the dynamics

@@ -178,7 +178,7 @@ fn mutated_scenarios_and_drive_files_are_refused_in_one_line_or_build() {
     for case in 0..SCENARIO_CASES {
         let (text, base) = &scenario_texts[case % scenario_texts.len()];
         let mutant = mutate(&mut rng, text);
-        let outcome = catch_unwind(AssertUnwindSafe(|| match LoadedScenario::from_str(&mutant, "mutant.toml", base) {
+        let outcome = catch_unwind(AssertUnwindSafe(|| match LoadedScenario::from_toml_str(&mutant, "mutant.toml", base) {
             Err(e) => Err(e.to_string()),
             Ok(s) => s.build().map(|_| ()).map_err(|e| e.to_string()),
         }));

@@ -16,7 +16,7 @@ fn text(replace: &[(&str, &str)], extra: &str) -> String {
 }
 
 fn load(replace: &[(&str, &str)], extra: &str) -> Result<LoadedScenario, ScenarioError> {
-    LoadedScenario::from_str(&text(replace, extra), "short.toml", repo())
+    LoadedScenario::from_toml_str(&text(replace, extra), "short.toml", repo())
 }
 
 /// Load and build; the error, whichever stage it comes from.

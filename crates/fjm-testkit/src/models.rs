@@ -123,14 +123,20 @@ pub fn rod_chain(n: usize, m: f64, l: f64) -> Model<f64> {
 
 #[cfg(feature = "plant")]
 mod plants {
-    use fjm_plant::{Drive, FjmModel};
+    use fjm_plant::{Drive, FjmModel, MotorTorqueDrive};
 
     use super::planar2_numbers::{GEAR_RATIO, LINK_DAMPING, MOTOR_DAMPING, ROTOR_INERTIA, STIFFNESS};
 
     /// planar2's benchmark drive (torque input, no input limit) with the stiffness scaled by
     /// `ks_scale` and both dampings (motor and link) by `damping_scale`.
     pub fn planar2_drive(ks_scale: f64, damping_scale: f64) -> Drive {
-        Drive::motor_torque(ROTOR_INERTIA, GEAR_RATIO, STIFFNESS * ks_scale, MOTOR_DAMPING * damping_scale, LINK_DAMPING * damping_scale)
+        Drive::motor_torque(MotorTorqueDrive {
+            rotor_inertia: ROTOR_INERTIA,
+            gear_ratio: GEAR_RATIO,
+            stiffness: STIFFNESS * ks_scale,
+            motor_damping: MOTOR_DAMPING * damping_scale,
+            link_damping: LINK_DAMPING * damping_scale,
+        })
     }
 
     /// planar2 as a flexible-joint plant with its benchmark drives on both joints.

@@ -56,31 +56,36 @@ impl LoadedScenario {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io { path: path.to_path_buf(), message: e.to_string() })?;
         let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Self::from_str_in(&text, &path.display().to_string(), base_dir, max_steps, registry)
+        Self::from_toml_str_in(&text, &path.display().to_string(), base_dir, max_steps, registry)
     }
 
     /// Parses and validates scenario text whose robot paths are relative to `base_dir`.
     ///
     /// # Errors
     /// [`ScenarioError`].
-    pub fn from_str(text: &str, origin: &str, base_dir: impl Into<PathBuf>) -> Result<Self, ScenarioError> {
-        Self::from_str_with(text, origin, base_dir, None)
+    pub fn from_toml_str(text: &str, origin: &str, base_dir: impl Into<PathBuf>) -> Result<Self, ScenarioError> {
+        Self::from_toml_str_with(text, origin, base_dir, None)
     }
 
-    /// [`LoadedScenario::from_str`] with the work budget `timing.max_steps` set to `max_steps`
+    /// [`LoadedScenario::from_toml_str`] with the work budget `timing.max_steps` set to `max_steps`
     /// when given.
     ///
     /// # Errors
     /// [`ScenarioError`].
-    pub fn from_str_with(text: &str, origin: &str, base_dir: impl Into<PathBuf>, max_steps: Option<f64>) -> Result<Self, ScenarioError> {
-        Self::from_str_in(text, origin, base_dir, max_steps, Registry::builtin())
+    pub fn from_toml_str_with(
+        text: &str,
+        origin: &str,
+        base_dir: impl Into<PathBuf>,
+        max_steps: Option<f64>,
+    ) -> Result<Self, ScenarioError> {
+        Self::from_toml_str_in(text, origin, base_dir, max_steps, Registry::builtin())
     }
 
-    /// [`LoadedScenario::from_str_with`] with the kinds of `registry`.
+    /// [`LoadedScenario::from_toml_str_with`] with the kinds of `registry`.
     ///
     /// # Errors
     /// [`ScenarioError`].
-    pub fn from_str_in(
+    pub fn from_toml_str_in(
         text: &str,
         origin: &str,
         base_dir: impl Into<PathBuf>,
