@@ -238,7 +238,7 @@ fn a_run_writes_a_self_contained_report_whose_poses_are_fjms_kinematics() {
     assert!(html.contains("drawn from &lt;collision&gt;"));
     // Plot buckets: the first plot's first series is q_shoulder, min/max/mean of every
     // sample of its bucket (the whole run's, not the thinned record's that feeds the replay).
-    let full = fjm_sim::evaluate(&l).unwrap().0;
+    let full = fjm_sim::evaluate(&l).unwrap().record;
     assert!(full.len() > rep.record.len(), "the replay's record is thinned: {} of {}", rep.record.len(), full.len());
     let p = &data["plots"][0];
     check_buckets(p, 0, &[&full], &|rec: &Record, k| rec.x(k)[0]);
@@ -252,7 +252,7 @@ fn chattering_that_flips_sign_every_sample_shows_its_whole_band() {
     let dir = scratch("html-chatter");
     let l = planar2(2.0, "");
     let rep = run(&l, &dir);
-    let full = chattering(fjm_sim::evaluate(&l).unwrap().0);
+    let full = chattering(fjm_sim::evaluate(&l).unwrap().record);
     let (trace, thinned) = sinks(&full);
     assert!(thinned.record.len() < full.len());
     assert!((0..thinned.record.len()).all(|k| thinned.record.u(k)[0] == 5.0), "the thinned record holds one phase only");
@@ -294,7 +294,7 @@ fn a_compare_shares_its_buckets_between_runs_of_different_lengths() {
     let dir = scratch("html-compare-buckets");
     let l = planar2(2.0, "");
     let rep = run(&l, &dir);
-    let long = chattering(fjm_sim::evaluate(&l).unwrap().0);
+    let long = chattering(fjm_sim::evaluate(&l).unwrap().record);
     let short = truncated(long.clone(), 3001);
     let ((tl, hl), (ts, hs)) = (sinks(&long), sinks(&short));
     let runs = [
