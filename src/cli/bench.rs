@@ -244,11 +244,9 @@ pub fn states_file(model: &Model<f64>, states: &States) -> String {
     s
 }
 
-/// Runs `fjm bench`.
+/// Runs `fjm bench URDF` (a scenario file goes to `bench_scenario::run`; the dispatcher
+/// decides, so this module does not depend on that one).
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    if super::bench_scenario::is_scenario(&args.urdf) {
-        return super::bench_scenario::run(args);
-    }
     let robot = super::robot::load_robot_with(&args.urdf, None, args.repair_inertia, args.mimic)?;
     let model = &robot.model;
     let states = States::random(model.nv(), args.states as usize, args.seed);

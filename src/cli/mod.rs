@@ -122,6 +122,7 @@ fn dispatch(cli: &Cli, registry: &Arc<Registry>) -> Result<(), CliError> {
         Some(Command::Dynamics(a)) => dynamics::run(a),
         Some(Command::Plant(a)) => plant::run(a),
         Some(Command::Analyze(a)) => analyze::run(a),
+        Some(Command::Bench(a)) if bench_scenario::is_scenario(&a.urdf) => bench_scenario::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Run(a)) => run::run(a, registry),
         Some(Command::Compare(a)) => compare::run(a, registry),
