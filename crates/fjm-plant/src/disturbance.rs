@@ -33,6 +33,8 @@
 //! actuator_fault = [{ kind = "step", value = 4.0, t0 = 4.0, t1 = 9.0 }]
 //! ```
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlantError;
@@ -51,8 +53,14 @@ fn is_zero(x: &f64) -> bool {
 }
 
 /// One scalar disturbance term for joint `i`, a function of time and state.
+///
+/// In TOML a term is a table with `kind`: one of [`Term::BUILTIN_KINDS`], read strictly, or
+/// any other name, kept as a [`Term::Custom`] table for the program that knows that kind to
+/// read and build ([`CustomTerm`]; `fjm_sim::Registry::with_term`).
+// The derived serde code is `Term::serialize`/`Term::deserialize` (`remote = "Self"`) for the
+// built-in kinds; the trait impls below add `Custom`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(remote = "Self", tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Term {
     /// 0.
     #[default]
@@ -120,6 +128,152 @@ pub enum Term {
         /// Terms.
         terms: Vec<Term>,
     },
+    /// A term written outside fjm ([`UserTerm`]), with the table it was read from.
+    #[serde(skip)]
+    Custom(Box<CustomTerm>),
+}
+
+/// A disturbance or fault term written outside fjm: its value for one joint, a function of
+/// time and state ([`EvalContext`]), in the channel's unit (N·m on the link side, motor N·m
+/// on the motor side).
+///
+/// `eval` runs inside the plant's right-hand side, at every integrator stage: it must not
+/// allocate, lock or block, and should be cheap. Terms are `f64` only, like the built-in
+/// ones: the right-hand side adds their value as a constant ([`crate::FjmModel::rhs_generic`]
+/// takes the evaluated torques as `f64`), and linearization ([`crate::linearize`],
+/// [`crate::linearize_exact`], the pre-run check) is of the **nominal plant without
+/// disturbances** — no term, built-in or yours, enters a Jacobian.
+///
+/// ```
+/// use fjm_plant::{EvalContext, StateRef, Term, UserTerm};
+/// /// Viscous friction on the link, `c · q̇_i` (for the `link_uncertainty` channel, Δf).
+/// #[derive(Debug)]
+/// struct Viscous { c: f64 }
+/// impl UserTerm for Viscous {
+///     fn eval(&self, ctx: &EvalContext<'_>, joint: usize) -> f64 {
+///         self.c * StateRef::split(ctx.x, ctx.reduction.len()).qd[joint]
+///     }
+///     fn uses_tracking_error(&self) -> bool { false }
+/// }
+/// let t = Term::custom("viscous", Viscous { c: 0.5 });
+/// let x = [0.1, 10.0, 2.0, 200.0]; // one joint: q, θm, q̇, θ̇m
+/// assert_eq!(t.eval(&EvalContext::new(0.0, &x, None, &[0.01]), 0), 1.0);
+/// ```
+pub trait UserTerm: Send + Sync + std::fmt::Debug + 'static {
+    /// The term's value for joint `joint` (0-based, `< n`). Must not allocate.
+    fn eval(&self, ctx: &EvalContext<'_>, joint: usize) -> f64;
+
+    /// True if `eval` reads the tracking error ([`EvalContext::x_hat`] or the error norms):
+    /// the runner then samples the reference at the integrator's stage times; otherwise those
+    /// fields hold `x` (`x_des = 0`). Default `true` (always correct); return `false` for a
+    /// term of `t` and `x` only to skip that work.
+    fn uses_tracking_error(&self) -> bool {
+        true
+    }
+}
+
+/// A [`Term::Custom`]: the kind's name and table as written (what serializes back, so sweeps
+/// and the summary's scenario echo keep it) and, once built, the [`UserTerm`] that is
+/// evaluated. A term read from a file is not built until the program that registered its
+/// kind builds it (`fjm_sim::Registry`); [`Term::check`] refuses an unbuilt term.
+#[derive(Clone)]
+pub struct CustomTerm {
+    kind: String,
+    table: toml::Table,
+    term: Option<Arc<dyn UserTerm>>,
+}
+
+impl CustomTerm {
+    /// A term as read: its kind and the other keys of its table, not built.
+    pub fn new(kind: impl Into<String>, table: toml::Table) -> Self {
+        Self { kind: kind.into(), table, term: None }
+    }
+
+    /// The kind name.
+    pub fn kind(&self) -> &str {
+        &self.kind
+    }
+
+    /// The table without `kind`, as written.
+    pub fn table(&self) -> &toml::Table {
+        &self.table
+    }
+
+    /// The table with `kind` (what a scenario file says).
+    pub fn to_table(&self) -> toml::Table {
+        let mut t = toml::Table::new();
+        t.insert("kind".into(), toml::Value::String(self.kind.clone()));
+        t.extend(self.table.iter().map(|(k, v)| (k.clone(), v.clone())));
+        t
+    }
+
+    /// The built term, if any.
+    pub fn term(&self) -> Option<&Arc<dyn UserTerm>> {
+        self.term.as_ref()
+    }
+
+    /// Sets the built term (what a registry does with the term it read from `table`).
+    pub fn set_term(&mut self, term: Arc<dyn UserTerm>) {
+        self.term = Some(term);
+    }
+
+    /// The value for joint `joint`.
+    ///
+    /// # Panics
+    /// If the term is not built ([`Term::check`] refuses it first).
+    #[inline]
+    fn eval(&self, ctx: &EvalContext<'_>, joint: usize) -> f64 {
+        match &self.term {
+            Some(t) => t.eval(ctx, joint),
+            None => panic!("{}", self.unbuilt()),
+        }
+    }
+
+    fn unbuilt(&self) -> String {
+        format!(
+            "disturbance term kind `{}` is not built: it is neither built in nor built by a registry that knows it (fjm_sim::Registry::with_term)",
+            self.kind
+        )
+    }
+}
+
+impl std::fmt::Debug for CustomTerm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CustomTerm").field("kind", &self.kind).field("table", &self.table).field("term", &self.term).finish()
+    }
+}
+
+/// Equal kind and table (the built term is what the table describes).
+impl PartialEq for CustomTerm {
+    fn eq(&self, other: &Self) -> bool {
+        self.kind == other.kind && self.table == other.table
+    }
+}
+
+impl Serialize for Term {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Term::Custom(c) => c.to_table().serialize(s),
+            builtin => Term::serialize(builtin, s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Term {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{Error, Unexpected};
+        let mut table = toml::Table::deserialize(d)?;
+        let kind = match table.get("kind") {
+            None => return Err(D::Error::missing_field("kind")),
+            Some(toml::Value::String(k)) => k.clone(),
+            Some(other) => return Err(D::Error::invalid_type(Unexpected::Other(other.type_str()), &"a disturbance term kind name")),
+        };
+        if Term::BUILTIN_KINDS.contains(&kind.as_str()) {
+            return Term::deserialize(fjm_toml::ValueDeserializer::<D::Error>::new(&toml::Value::Table(table)));
+        }
+        table.remove("kind");
+        Ok(Term::Custom(Box::new(CustomTerm::new(kind, table))))
+    }
 }
 
 /// What a [`Term`] may depend on, for one evaluation of the right-hand side.
@@ -127,6 +281,11 @@ pub enum Term {
 pub struct EvalContext<'a> {
     /// Time \[s\].
     pub t: f64,
+    /// The state `x = [q, θm, q̇, θ̇m]` (4n; [`StateRef::split`] names the blocks).
+    pub x: &'a [f64],
+    /// The tracking error `x̂ = x − x_des` (4n), when the runner supplies it (a term that
+    /// [uses the tracking error](Term::uses_tracking_error)); else `x`.
+    pub x_hat: &'a [f64],
     /// Link angles `q` (n).
     pub q: &'a [f64],
     /// `‖x̂‖₂`.
@@ -149,7 +308,7 @@ impl<'a> EvalContext<'a> {
     ///
     /// # Panics
     /// If `x` (or `x̂`) is not 4n long.
-    pub fn new(t: f64, x: &'a [f64], x_hat: Option<&[f64]>, reduction: &'a [f64]) -> Self {
+    pub fn new(t: f64, x: &'a [f64], x_hat: Option<&'a [f64]>, reduction: &'a [f64]) -> Self {
         let n = reduction.len();
         assert_eq!(x.len(), 4 * n, "state: expected nx = {}, got {}", 4 * n, x.len());
         let e = x_hat.unwrap_or(x);
@@ -175,6 +334,8 @@ impl<'a> EvalContext<'a> {
         let xs = StateRef::split(x, n);
         Self {
             t,
+            x,
+            x_hat: e,
             q: xs.q,
             error_norm: en.sqrt(),
             scaled_error_norm: es.sqrt(),
@@ -197,6 +358,28 @@ fn sign(v: f64) -> f64 {
 }
 
 impl Term {
+    /// The `kind` names of the built-in terms (every other name is a [`Term::Custom`]).
+    pub const BUILTIN_KINDS: [&'static str; 10] = [
+        "zero",
+        "constant",
+        "step",
+        "sine",
+        "sign_of_link_angle",
+        "error_norm",
+        "sign_of_deflection",
+        "paper_error_norm",
+        "state_norm",
+        "sum",
+    ];
+
+    /// A built [`Term::Custom`] of kind `kind` from code (its table is empty: it serializes
+    /// as `{ kind = "…" }`; a term read from a file keeps its table).
+    pub fn custom(kind: impl Into<String>, term: impl UserTerm) -> Self {
+        let mut c = CustomTerm::new(kind, toml::Table::new());
+        c.set_term(Arc::new(term));
+        Term::Custom(Box::new(c))
+    }
+
     /// `Constant { value }`.
     pub fn constant(value: f64) -> Self {
         Term::Constant { value }
@@ -213,16 +396,22 @@ impl Term {
     }
 
     /// True if the term needs the tracking error `x̂` (an `error_norm`, alone or inside a
-    /// sum), so a runner must sample the reference at the integrator's stage times.
+    /// sum, or a custom term that says so), so a runner must sample the reference at the
+    /// integrator's stage times.
     pub fn uses_tracking_error(&self) -> bool {
         match self {
             Term::ErrorNorm { .. } | Term::PaperErrorNorm { .. } => true,
             Term::Sum { terms } => terms.iter().any(Term::uses_tracking_error),
+            Term::Custom(c) => c.term.as_ref().is_some_and(|t| t.uses_tracking_error()),
             _ => false,
         }
     }
 
-    /// The term's value for joint `joint`. Does not allocate.
+    /// The term's value for joint `joint`. Does not allocate (a custom term: if its `eval`
+    /// does not).
+    ///
+    /// # Panics
+    /// On a [`Term::Custom`] that is not built ([`Term::check`] refuses it first).
     pub fn eval(&self, ctx: &EvalContext<'_>, joint: usize) -> f64 {
         match self {
             Term::Zero => 0.0,
@@ -243,6 +432,7 @@ impl Term {
             Term::PaperErrorNorm { c } => c * ctx.paper_error_norm,
             Term::StateNorm { c } => c * ctx.state_norm,
             Term::Sum { terms } => terms.iter().map(|t| t.eval(ctx, joint)).sum(),
+            Term::Custom(c) => c.eval(ctx, joint),
         }
     }
 
@@ -255,7 +445,17 @@ impl Term {
         }
     }
 
-    /// Checks that every number is finite (`t1` may be +∞) and `t0 ≤ t1`.
+    /// The kind of the first [`Term::Custom`] in this term that is not built, if any.
+    pub fn unbuilt_kind(&self) -> Option<&str> {
+        match self {
+            Term::Custom(c) if c.term.is_none() => Some(&c.kind),
+            Term::Sum { terms } => terms.iter().find_map(Term::unbuilt_kind),
+            _ => None,
+        }
+    }
+
+    /// Checks that every number is finite (`t1` may be +∞), `t0 ≤ t1` and every custom term is
+    /// built (its own values are its kind's to check, when it is read).
     pub fn check(&self) -> Result<(), String> {
         let finite = |name: &str, v: f64| if v.is_finite() { Ok(()) } else { Err(format!("{name} must be finite, got {v}")) };
         match self {
@@ -280,6 +480,10 @@ impl Term {
             | Term::PaperErrorNorm { c }
             | Term::StateNorm { c } => finite("c", *c),
             Term::Sum { terms } => terms.iter().try_for_each(Term::check),
+            Term::Custom(c) => match c.term {
+                Some(_) => Ok(()),
+                None => Err(c.unbuilt()),
+            },
         }
     }
 }
@@ -459,6 +663,24 @@ impl Disturbances {
             }
         }
         self
+    }
+
+    /// The kind of the first custom term that is not built, if any ([`Term::unbuilt_kind`]).
+    pub fn unbuilt_kind(&self) -> Option<&str> {
+        Channel::ALL.iter().flat_map(|c| self.channel(*c)).find_map(Term::unbuilt_kind)
+    }
+
+    /// Every term, mutably, with its channel and joint (to build custom terms in place).
+    pub fn terms_mut(&mut self) -> impl Iterator<Item = (Channel, usize, &mut Term)> + '_ {
+        let Disturbances { link_uncertainty, link_disturbance, motor_disturbance, actuator_fault, .. } = self;
+        [
+            (Channel::LinkUncertainty, link_uncertainty),
+            (Channel::LinkDisturbance, link_disturbance),
+            (Channel::MotorDisturbance, motor_disturbance),
+            (Channel::ActuatorFault, actuator_fault),
+        ]
+        .into_iter()
+        .flat_map(|(c, ch)| ch.iter_mut().enumerate().map(move |(i, t)| (c, i, t)))
     }
 
     /// True if every term is zero.

@@ -67,7 +67,7 @@ pub mod linearize;
 pub mod perturbation;
 pub mod state;
 
-pub use disturbance::{Channel, DisturbanceInputs, Disturbances, EvalContext, Term};
+pub use disturbance::{Channel, CustomTerm, DisturbanceInputs, Disturbances, EvalContext, Term, UserTerm};
 pub use drive_file::{
     glob_match, load_drive_file, load_drive_file_report, load_drive_file_with_mimics, parse_drive_file, parse_drive_file_report,
     parse_drive_file_with_mimics, DriveError, DriveFileReport, DriveHint, LimitSource, Location, MimicFollower, Scope,

@@ -3,11 +3,11 @@
 mod common;
 
 use common::planar2;
-use fjm_plant::{Channel, DisturbanceInputs, Disturbances, EvalContext, PlantError, PlantWorkspace, Term};
+use fjm_plant::{Channel, DisturbanceInputs, Disturbances, EvalContext, PlantError, PlantWorkspace, StateRef, Term, UserTerm};
 
 const R: [f64; 2] = [0.01, 0.01];
 
-fn ctx<'a>(t: f64, x: &'a [f64], x_hat: Option<&[f64]>) -> EvalContext<'a> {
+fn ctx<'a>(t: f64, x: &'a [f64], x_hat: Option<&'a [f64]>) -> EvalContext<'a> {
     EvalContext::new(t, x, x_hat, &R)
 }
 
@@ -100,10 +100,117 @@ fault_matrix = [1.0, 0.5]
 }
 
 #[test]
-fn serde_rejects_unknown_fields_and_kinds() {
+fn serde_rejects_unknown_fields_and_keeps_other_kinds_unbuilt() {
     assert!(toml::from_str::<Disturbances>("link_uncertainty = [{ kind = \"sine\", amplitude = 1.0, omega = 1.0, phse = 0.1 }]").is_err());
-    assert!(toml::from_str::<Disturbances>("link_uncertainty = [{ kind = \"cosine\", amplitude = 1.0 }]").is_err());
     assert!(toml::from_str::<Disturbances>("link_uncertainity = []").is_err());
+    assert!(toml::from_str::<Disturbances>("link_uncertainty = [{ amplitude = 1.0 }]").is_err(), "a term needs a kind");
+    assert!(toml::from_str::<Disturbances>("link_uncertainty = [{ kind = 3 }]").is_err(), "a kind is a name");
+    // Another kind is a custom term's table, for a registry to read and build: until then
+    // `check` refuses it (naming the kind) and the run would not start.
+    let d: Disturbances = toml::from_str("link_uncertainty = [{ kind = \"cosine\", amplitude = 1.0 }]").unwrap();
+    let Term::Custom(c) = &d.link_uncertainty[0] else { panic!("{:?}", d.link_uncertainty[0]) };
+    assert_eq!(c.kind(), "cosine");
+    assert_eq!(c.table().get("amplitude"), Some(&toml::Value::Float(1.0)));
+    assert!(c.term().is_none());
+    assert_eq!(d.unbuilt_kind(), Some("cosine"));
+    let e = d.check(1).unwrap_err().to_string();
+    assert!(e.contains("`cosine` is not built"), "{e}");
+    // It writes back as it was read, inside a sum too.
+    let text = "link_uncertainty = [{ kind = \"sum\", terms = [{ kind = \"sine\", amplitude = 1.0, omega = 2.0 }, { kind = \"cosine\", amplitude = 1.0 }] }]";
+    let d: Disturbances = toml::from_str(text).unwrap();
+    assert_eq!(d.unbuilt_kind(), Some("cosine"));
+    let back: Disturbances = toml::from_str(&toml::to_string(&d).unwrap()).unwrap();
+    assert_eq!(back, d);
+    assert_eq!(serde_json::from_str::<Disturbances>(&serde_json::to_string(&d).unwrap()).unwrap(), d);
+}
+
+#[test]
+fn every_builtin_kind_reads_as_a_builtin_term() {
+    for kind in Term::BUILTIN_KINDS {
+        let keys = match kind {
+            "constant" => "value = 1.0",
+            "step" => "value = 1.0, t0 = 0.0",
+            "sine" => "amplitude = 1.0, omega = 1.0",
+            "sum" => "terms = []",
+            "zero" => "",
+            _ => "c = 1.0",
+        };
+        let sep = if keys.is_empty() { "" } else { ", " };
+        let t: Term = toml::from_str::<toml::Table>(&format!("t = {{ kind = \"{kind}\"{sep}{keys} }}")).unwrap()["t"].clone().try_into().unwrap();
+        assert!(!matches!(t, Term::Custom(_)), "{kind}");
+        let back = toml::Table::try_from(&t).unwrap();
+        assert_eq!(back["kind"].as_str(), Some(kind));
+    }
+}
+
+/// `c · q̇_i`, written outside the crate.
+#[derive(Debug)]
+struct Viscous(f64);
+
+impl UserTerm for Viscous {
+    fn eval(&self, ctx: &EvalContext<'_>, joint: usize) -> f64 {
+        self.0 * StateRef::split(ctx.x, ctx.reduction.len()).qd[joint]
+    }
+    fn uses_tracking_error(&self) -> bool {
+        false
+    }
+}
+
+/// `c · ‖x̂‖` from the context's own `x_hat`.
+#[derive(Debug)]
+struct MyErrorNorm(f64);
+
+impl UserTerm for MyErrorNorm {
+    fn eval(&self, ctx: &EvalContext<'_>, _joint: usize) -> f64 {
+        self.0 * ctx.x_hat.iter().map(|e| e * e).sum::<f64>().sqrt()
+    }
+}
+
+#[test]
+fn a_user_term_enters_the_right_hand_side_like_a_builtin_one() {
+    let x = [0.3, -0.2, 30.0, -20.0, 0.1, 0.2, 10.0, 20.0];
+    let xh = [0.01, -0.02, 3.0, 4.0, 0.0, 0.5, 0.0, 0.0];
+    let c = ctx(5.0, &x, Some(&xh));
+    assert_eq!(c.x, &x[..]);
+    assert_eq!(c.x_hat, &xh[..]);
+    assert_eq!(ctx(5.0, &x, None).x_hat, &x[..], "without x̂ the context's x_hat is x");
+    let v = Term::custom("viscous", Viscous(0.5));
+    assert_eq!(v.eval(&c, 0), 0.05);
+    assert_eq!(v.eval(&c, 1), 0.1);
+    assert!(!v.uses_tracking_error() && !v.is_zero() && v.check().is_ok() && v.unbuilt_kind().is_none());
+    let e = Term::custom("my_error_norm", MyErrorNorm(2.0));
+    assert!(e.uses_tracking_error(), "a user term reads x̂ unless it says otherwise");
+    assert!((e.eval(&c, 0) - Term::ErrorNorm { c: 2.0, scale_motor_by_reduction: false }.eval(&c, 0)).abs() < 1e-15);
+    assert!((Term::sine(1.0, 1.0, 0.0) + e.clone()).uses_tracking_error());
+    // In the plant: the same ẋ as the built-in term, on every channel.
+    let p = planar2();
+    let mut ws = PlantWorkspace::new(&p);
+    let u = [0.01, -0.02];
+    for ch in Channel::ALL {
+        let builtin = Disturbances::none(2).with(ch, 1, Term::ErrorNorm { c: 2.0, scale_motor_by_reduction: false });
+        let mine = Disturbances::none(2).with(ch, 1, e.clone());
+        let (mut a, mut b) = ([0.0; 8], [0.0; 8]);
+        p.derivatives(&mut ws, 5.0, &x, &u, &DisturbanceInputs::new(&builtin, Some(&xh)), &mut a);
+        p.derivatives(&mut ws, 5.0, &x, &u, &DisturbanceInputs::new(&mine, Some(&xh)), &mut b);
+        assert_eq!(a, b, "{ch:?}");
+        let mut none = [0.0; 8];
+        p.derivatives(&mut ws, 5.0, &x, &u, &DisturbanceInputs::NONE, &mut none);
+        assert_ne!(a, none, "{ch:?}: the term acts");
+    }
+}
+
+#[test]
+#[should_panic(expected = "`cosine` is not built")]
+fn an_unbuilt_custom_term_is_not_evaluated() {
+    let d: Disturbances = toml::from_str("link_uncertainty = [{ kind = \"cosine\" }]").unwrap();
+    let x = [0.0; 4];
+    d.link_uncertainty[0].eval(&EvalContext::new(0.0, &x, None, &[0.01]), 0);
+}
+
+#[test]
+fn a_custom_term_costs_no_size() {
+    // `Custom` is boxed: a channel's terms stay as compact as before it existed.
+    assert!(std::mem::size_of::<Term>() <= 4 * std::mem::size_of::<f64>(), "{}", std::mem::size_of::<Term>());
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! The hot calls do not allocate: `derivatives` (with and without disturbances), `drift`,
-//! `energy`, an RK4 step and a spring-implicit IMEX step (both pairs), counted by fjm-testkit's allocator (this thread only).
+//! `energy`, a user disturbance term, an RK4 step and a spring-implicit IMEX step (both pairs), counted by fjm-testkit's allocator (this thread only).
 
 mod common;
 
@@ -8,6 +8,15 @@ use fjm_plant::{Channel, DisturbanceInputs, Disturbances, PlantWorkspace, Rk4, S
 use fjm_testkit::alloc::allocations;
 
 fjm_testkit::counting_allocator!();
+
+#[derive(Debug)]
+struct Viscous(f64);
+
+impl fjm_plant::UserTerm for Viscous {
+    fn eval(&self, ctx: &fjm_plant::EvalContext<'_>, joint: usize) -> f64 {
+        -self.0 * fjm_plant::StateRef::split(ctx.x, ctx.reduction.len()).qd[joint]
+    }
+}
 
 #[test]
 fn hot_calls_do_not_allocate() {
@@ -23,7 +32,9 @@ fn hot_calls_do_not_allocate() {
         )
         .with(Channel::LinkDisturbance, 1, Term::StateNorm { c: 0.01 })
         .with(Channel::ActuatorFault, 0, Term::step(4.0, 4.0, 9.0))
-        .with(Channel::MotorDisturbance, 1, Term::constant(0.001));
+        .with(Channel::MotorDisturbance, 1, Term::constant(0.001))
+        // A user term (a `dyn UserTerm` call inside the right-hand side).
+        .with(Channel::LinkDisturbance, 0, Term::custom("viscous", Viscous(0.2)));
     let dist = DisturbanceInputs::new(&d, Some(&x_hat));
     let mut xdot = vec![0.0; 8];
     let mut x = x0.clone();
