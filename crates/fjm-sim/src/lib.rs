@@ -45,7 +45,7 @@ pub mod sweep;
 pub use controllers::{ControllerTables, CONTROLLER_NAMES};
 pub use metrics::{compute as compute_metrics, Column, ErrorStats, Estimate, Metrics, MetricsAccumulator, MetricsOptions, Reaching};
 pub use precheck::{check_simulation, precheck, reference_configurations, Precheck};
-pub use registry::{ReferenceConfig, Registry, RegistryError};
+pub use registry::{ReferenceConfig, Registry, RegistryError, TermConfig};
 pub use report::{
     evaluate, evaluate_metrics, evaluate_with_collision, execute, execute_with, Evaluation, ExecuteOptions, RunReport, SimError, Status,
     Summary,

@@ -1,5 +1,5 @@
-//! [`Registry`]: the controller and reference kinds a program adds to fjm's scenario files,
-//! passed in as a value (no global state).
+//! [`Registry`]: the controller, reference and disturbance-term kinds a program adds to fjm's
+//! scenario files, passed in as a value (no global state).
 //!
 //! A kind is a name and a configuration type: `[controller] kind = "my_smc"` is read
 //! strictly into the user's type (serde, `#[serde(deny_unknown_fields)]`), with the same
@@ -42,7 +42,7 @@ use std::sync::{Arc, LazyLock};
 use fjm_control::{
     build_controller, ControlError, Controller, ControllerConfig, ControllerKind, ControllerSpec, CustomSpec, DesignContext, Reference,
 };
-use fjm_plant::FjmModel;
+use fjm_plant::{Channel, CustomTerm, Disturbances, FjmModel, Term, UserTerm};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
@@ -67,6 +67,54 @@ pub trait ReferenceConfig: Serialize + DeserializeOwned + Clone + Send + Sync + 
     fn build(&self, nominal: &FjmModel) -> Result<Box<dyn Reference>, ControlError>;
 }
 
+/// A user's disturbance or fault term kind: the table of a `[disturbances]` term
+/// `{ kind = "…", … }` (without `kind`), read strictly by serde, checked without a model and
+/// built on the plant it disturbs into the [`UserTerm`] the right-hand side evaluates.
+///
+/// ```
+/// use std::sync::Arc;
+/// use fjm_control::ControlError;
+/// use fjm_plant::{EvalContext, FjmModel, UserTerm};
+/// use fjm_sim::{Registry, TermConfig};
+///
+/// /// `{ kind = "ramp", slope = 0.1 }`: `slope · t`.
+/// #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+/// #[serde(deny_unknown_fields)]
+/// struct Ramp { slope: f64 }
+/// impl UserTerm for Ramp {
+///     fn eval(&self, ctx: &EvalContext<'_>, _joint: usize) -> f64 { self.slope * ctx.t }
+///     fn uses_tracking_error(&self) -> bool { false }
+/// }
+/// impl TermConfig for Ramp {
+///     fn validate(&self) -> Result<(), ControlError> {
+///         if self.slope.is_finite() { Ok(()) } else {
+///             Err(ControlError::InvalidParameter { name: "slope".into(), reason: format!("must be finite, got {}", self.slope) })
+///         }
+///     }
+///     fn build(&self, _plant: &FjmModel) -> Result<Arc<dyn UserTerm>, ControlError> { Ok(Arc::new(self.clone())) }
+/// }
+/// let registry = Registry::new().with_term::<Ramp>("ramp")?;
+/// assert_eq!(registry.term_names(), ["ramp"]);
+/// # Ok::<(), fjm_sim::RegistryError>(())
+/// ```
+pub trait TermConfig: Serialize + DeserializeOwned + Clone + Send + Sync + 'static {
+    /// Checks what needs no model, naming the key in [`ControlError::InvalidParameter`].
+    /// Default: nothing to check.
+    ///
+    /// # Errors
+    /// The first value out of range.
+    fn validate(&self) -> Result<(), ControlError> {
+        Ok(())
+    }
+
+    /// Builds the term on the plant it disturbs (the perturbed plant of the run, the one that
+    /// is integrated). One build per entry of a channel (per joint).
+    ///
+    /// # Errors
+    /// A value that does not fit the robot.
+    fn build(&self, plant: &FjmModel) -> Result<Arc<dyn UserTerm>, ControlError>;
+}
+
 /// Why a kind cannot be registered (a programming error of the registering program).
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
@@ -76,7 +124,7 @@ pub enum RegistryError {
     BuiltIn {
         /// The name.
         kind: String,
-        /// `controller` or `reference`.
+        /// `controller`, `reference` or `disturbance term`.
         what: &'static str,
     },
     /// The name is registered twice.
@@ -84,7 +132,7 @@ pub enum RegistryError {
     Duplicate {
         /// The name.
         kind: String,
-        /// `controller` or `reference`.
+        /// `controller`, `reference` or `disturbance term`.
         what: &'static str,
     },
     /// Not a usable name.
@@ -103,6 +151,11 @@ trait ControllerEntry: Send + Sync {
 trait ReferenceEntry: Send + Sync {
     fn validate(&self, spec: &CustomSpec, key: &str) -> Result<(), ScenarioError>;
     fn build(&self, spec: &CustomSpec, key: &str, nominal: &FjmModel) -> Result<Box<dyn Reference>, ScenarioError>;
+}
+
+trait TermEntry: Send + Sync {
+    fn validate(&self, spec: &CustomTerm, key: &str) -> Result<(), ScenarioError>;
+    fn build(&self, spec: &CustomTerm, key: &str, plant: &FjmModel) -> Result<Arc<dyn UserTerm>, ScenarioError>;
 }
 
 struct Typed<C>(PhantomData<fn() -> C>);
@@ -132,6 +185,28 @@ impl<R: ReferenceConfig> ReferenceEntry for Typed<R> {
     }
 }
 
+/// Reads a custom term's table into `T`; errors name `key.<path>`.
+fn parse_term<T: DeserializeOwned>(spec: &CustomTerm, key: &str) -> Result<T, ScenarioError> {
+    // Through text, so that the strict reader knows every key's path.
+    let text = toml::to_string(spec.table()).map_err(|e| ScenarioError::Invalid {
+        origin: String::new(),
+        key: key.to_string(),
+        message: format!("cannot write the table as TOML: {e}"),
+        location: None,
+    })?;
+    fjm_toml::from_str::<T>(&text).map_err(|e| ScenarioError::from_toml(e, "").under(key))
+}
+
+impl<T: TermConfig> TermEntry for Typed<T> {
+    fn validate(&self, spec: &CustomTerm, key: &str) -> Result<(), ScenarioError> {
+        parse_term::<T>(spec, key)?.validate().map_err(|e| control_error(&e, key))
+    }
+    fn build(&self, spec: &CustomTerm, key: &str, plant: &FjmModel) -> Result<Arc<dyn UserTerm>, ScenarioError> {
+        let t = parse_term::<T>(spec, key)?;
+        t.validate().and_then(|()| t.build(plant)).map_err(|e| control_error(&e, key))
+    }
+}
+
 /// A controller error under `key` (`controller`, `controllers.pd`): the gain's dotted key.
 pub(crate) fn control_error(e: &ControlError, key: &str) -> ScenarioError {
     let invalid = |k: String, message: String| ScenarioError::Invalid { origin: String::new(), key: k, message, location: None };
@@ -144,12 +219,13 @@ pub(crate) fn control_error(e: &ControlError, key: &str) -> ScenarioError {
     }
 }
 
-/// The controller and reference kinds a program adds to the built-in ones. Cheap to clone
-/// (the entries are shared); [`Registry::new`] knows only the built-in kinds.
+/// The controller, reference and disturbance-term kinds a program adds to the built-in ones.
+/// Cheap to clone (the entries are shared); [`Registry::new`] knows only the built-in kinds.
 #[derive(Clone, Default)]
 pub struct Registry {
     controllers: BTreeMap<String, Arc<dyn ControllerEntry>>,
     references: BTreeMap<String, Arc<dyn ReferenceEntry>>,
+    terms: BTreeMap<String, Arc<dyn TermEntry>>,
 }
 
 impl fmt::Debug for Registry {
@@ -157,6 +233,7 @@ impl fmt::Debug for Registry {
         f.debug_struct("Registry")
             .field("controllers", &self.controllers.keys().collect::<Vec<_>>())
             .field("references", &self.references.keys().collect::<Vec<_>>())
+            .field("terms", &self.terms.keys().collect::<Vec<_>>())
             .finish()
     }
 }
@@ -214,6 +291,28 @@ impl Registry {
         }
         self.references.insert(kind.to_string(), Arc::new(Typed::<R>(PhantomData)));
         Ok(self)
+    }
+
+    /// Adds the disturbance/fault term kind `kind`, read into `T`: a `[disturbances]` channel
+    /// entry `{ kind = "…", … }` (alone or inside a `sum`).
+    ///
+    /// # Errors
+    /// [`RegistryError`] for a built-in ([`Term::BUILTIN_KINDS`]), repeated or malformed name.
+    pub fn with_term<T: TermConfig>(mut self, kind: &str) -> Result<Self, RegistryError> {
+        check_name(kind)?;
+        if Term::BUILTIN_KINDS.contains(&kind) {
+            return Err(RegistryError::BuiltIn { kind: kind.to_string(), what: "disturbance term" });
+        }
+        if self.terms.contains_key(kind) {
+            return Err(RegistryError::Duplicate { kind: kind.to_string(), what: "disturbance term" });
+        }
+        self.terms.insert(kind.to_string(), Arc::new(Typed::<T>(PhantomData)));
+        Ok(self)
+    }
+
+    /// The registered disturbance-term kinds.
+    pub fn term_names(&self) -> Vec<String> {
+        self.terms.keys().cloned().collect()
     }
 
     /// Every controller name a scenario or `fjm compare` accepts: the built-in presets
@@ -307,6 +406,78 @@ impl Registry {
         match self.references.get(&spec.kind) {
             Some(entry) => entry.build(spec, "reference", nominal),
             None => Err(self.unknown_reference(&spec.kind)),
+        }
+    }
+
+    fn unknown_term(&self, kind: &str, key: &str) -> ScenarioError {
+        let kinds: Vec<&str> = Term::BUILTIN_KINDS.iter().copied().chain(self.terms.keys().map(String::as_str)).collect();
+        let suggestion = fjm_toml::closest(kind, kinds.iter().copied()).map(|s| format!(", did you mean `{s}`?")).unwrap_or_default();
+        let list = kinds.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ");
+        ScenarioError::Invalid {
+            origin: String::new(),
+            key: format!("{key}.kind"),
+            message: format!("unknown disturbance term kind `{kind}`{suggestion} (expected one of {list})"),
+            location: None,
+        }
+    }
+
+    /// Checks a scenario's `[disturbances]` terms without a model: the built-in terms'
+    /// numbers ([`Term::check`]) and every custom term's table, read strictly into its
+    /// registered type and validated (a custom term already built in code,
+    /// [`Term::custom`], is taken as it is). Errors name the term's dotted key
+    /// (`disturbances.link_uncertainty[1]`, `….terms[0].c`).
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the key (no file context yet).
+    pub fn validate_disturbances(&self, d: &Disturbances) -> Result<(), ScenarioError> {
+        for c in Channel::ALL {
+            for (i, t) in d.channel(c).iter().enumerate() {
+                self.validate_term(t, &format!("disturbances.{}[{i}]", c.as_str()))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_term(&self, t: &Term, key: &str) -> Result<(), ScenarioError> {
+        match t {
+            Term::Custom(c) if c.term().is_some() => Ok(()),
+            Term::Custom(c) => match self.terms.get(c.kind()) {
+                Some(entry) => entry.validate(c, key),
+                None => Err(self.unknown_term(c.kind(), key)),
+            },
+            Term::Sum { terms } => terms.iter().enumerate().try_for_each(|(j, t)| self.validate_term(t, &format!("{key}.terms[{j}]"))),
+            builtin => builtin.check().map_err(|message| ScenarioError::Invalid { origin: String::new(), key: key.to_string(), message, location: None }),
+        }
+    }
+
+    /// Builds every custom term of `d` in place on `plant` (the plant the terms disturb);
+    /// the built-in terms and custom terms already built stay as they are. Afterwards `d` has no unbuilt term.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the term's key: an unknown kind, a table that does not read,
+    /// a value its type refuses.
+    pub fn build_disturbances(&self, d: &mut Disturbances, plant: &FjmModel) -> Result<(), ScenarioError> {
+        for (c, i, t) in d.terms_mut() {
+            self.build_term(t, &format!("disturbances.{}[{i}]", c.as_str()), plant)?;
+        }
+        Ok(())
+    }
+
+    fn build_term(&self, t: &mut Term, key: &str, plant: &FjmModel) -> Result<(), ScenarioError> {
+        match t {
+            Term::Custom(c) if c.term().is_some() => Ok(()),
+            Term::Custom(c) => {
+                let built = match self.terms.get(c.kind()) {
+                    Some(entry) => entry.build(c, key, plant)?,
+                    None => return Err(self.unknown_term(c.kind(), key)),
+                };
+                c.set_term(built);
+                Ok(())
+            }
+            Term::Sum { terms } => {
+                terms.iter_mut().enumerate().try_for_each(|(j, t)| self.build_term(t, &format!("{key}.terms[{j}]"), plant))
+            }
+            _ => Ok(()),
         }
     }
 }

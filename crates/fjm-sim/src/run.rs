@@ -450,8 +450,9 @@ impl Simulation {
     ///
     /// # Panics
     /// If the pieces disagree on the number of joints (`x0` not 4n, a controller or
-    /// reference for another n), or a controller's [`Controller::layout`] points outside its
-    /// own signals.
+    /// reference for another n), a controller's [`Controller::layout`] points outside its
+    /// own signals, or a custom disturbance term is not built ([`Disturbances::unbuilt_kind`];
+    /// [`LoadedScenario::build`](crate::LoadedScenario::build) builds them).
     pub fn run(&mut self) -> RunResult {
         self.run_with_collision(None)
     }
@@ -537,6 +538,9 @@ impl Simulation {
         assert_eq!(self.reference.n(), n, "reference for n = {}, plant has n = {n}", self.reference.n());
         let layout = Record::layout(self.controller.as_ref(), plant);
         let dist = self.disturbances.as_ref().filter(|d| !d.is_none());
+        if let Some(kind) = dist.and_then(Disturbances::unbuilt_kind) {
+            panic!("disturbance term kind `{kind}` is not built (build the scenario with the registry that knows it)");
+        }
         let need_x_hat = dist.is_some_and(|d| fjm_plant::Channel::ALL.iter().any(|c| d.channel(*c).iter().any(Term::uses_tracking_error)));
         Loop {
             plant,

@@ -264,8 +264,11 @@ impl LoadedScenario {
                 format!("expected {n} diagonal entries or none, got {}", d.fault_matrix.len()),
             ));
         }
+        let mut d = d.clone();
+        // Custom terms (`Registry::with_term`), built on the plant they disturb.
+        self.registry.build_disturbances(&mut d, &plant)?;
         d.check(n).map_err(|e| invalid("disturbances", e.to_string()))?;
-        let disturbances = (!d.is_none()).then(|| d.clone());
+        let disturbances = (!d.is_none()).then_some(d);
         // Reference, on the nominal model.
         let mut reference: Box<dyn Reference> = match &sc.reference {
             ReferenceSpec::Consistent { trajectory } => {

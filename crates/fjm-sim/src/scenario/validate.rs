@@ -1,7 +1,7 @@
 //! [`Scenario::validate`]: everything that can be checked without the robot.
 
 use fjm_control::ExplicitReference;
-use fjm_plant::{Channel, PlantError};
+use fjm_plant::PlantError;
 
 use fjm_toml::KeyIndex;
 
@@ -81,8 +81,8 @@ impl Scenario {
         self.validate_in(&Registry::new())
     }
 
-    /// [`Scenario::validate`] with the kinds of `registry`: a registered controller or
-    /// reference kind's table is read strictly into its type and validated.
+    /// [`Scenario::validate`] with the kinds of `registry`: a registered controller,
+    /// reference or disturbance-term kind's table is read strictly into its type and validated.
     ///
     /// # Errors
     /// [`ScenarioError`] naming the key (without file context).
@@ -140,11 +140,7 @@ impl Scenario {
                 }
             }
         }
-        for c in Channel::ALL {
-            for (i, t) in self.disturbances.channel(c).iter().enumerate() {
-                t.check().map_err(|r| invalid(format!("disturbances.{}[{i}]", c.as_str()), r))?;
-            }
-        }
+        registry.validate_disturbances(&self.disturbances)?;
         finite_all("disturbances.fault_matrix", &self.disturbances.fault_matrix)?;
         match &self.reference {
             ReferenceSpec::Consistent { trajectory } => trajectory.validate().map_err(|r| invalid("reference.trajectory", r))?,
