@@ -136,7 +136,7 @@ fn equals_the_builtin_terms(root: &Path) -> Result<(), Box<dyn Error>> {
 }
 
 /// A short planar2 scenario with `my_uncertainty` on joint 0; `extra` goes into its table
-/// (the entry on line 18).
+/// (the entry on line 19).
 fn scenario_text(root: &Path, extra: &str) -> String {
     let robots = root.join("robots/planar2");
     format!(
@@ -155,6 +155,7 @@ control_rate = 10000.0
 [output]
 plots = false
 report = false
+transient = 0.5
 [disturbances]
 link_uncertainty = [
     {{ kind = "my_uncertainty", amplitude = 0.445, omega = 0.3, sign_gain = 0.623, error_gain = 1.78{extra} }},
@@ -187,18 +188,18 @@ fn from_the_command_line(root: &Path, out: &Path) -> Result<(), Box<dyn Error>> 
     assert_eq!(echo[1]["terms"][1]["kind"], "my_uncertainty", "{echo}");
     println!("run: ok, link RMS after the transient {} rad", summary["metrics"]["link_error"]["rms_after_transient"]);
 
-    // An unknown key, on line 18: refused with the key and its line.
+    // An unknown key, on line 19: refused with the key and its line.
     let bad = out.join("bad_key.toml");
     std::fs::write(&bad, scenario_text(root, ", sign_gian = 1.0"))?;
     let e = cli(&["run", &s(&bad)?, "--out", &s(&out.join("bad"))?]).unwrap_err();
     assert_eq!(e.code, 2, "{e}");
-    assert!(e.message.contains("unknown key `disturbances.link_uncertainty[0].sign_gian`") && e.message.contains("line 18,"), "{e}");
+    assert!(e.message.contains("unknown key `disturbances.link_uncertainty[0].sign_gian`") && e.message.contains("line 19,"), "{e}");
     assert!(e.message.contains("did you mean `sign_gain`"), "{e}");
     println!("unknown key: {e}");
     // A value the type's validate refuses: named, before any run.
     std::fs::write(&bad, scenario_text(root, "").replace("sign_gain = 0.119, error_gain = 0.34", "sign_gain = 0.119, error_gain = -1"))?;
     let e = cli(&["run", &s(&bad)?, "--out", &s(&out.join("bad"))?]).unwrap_err();
-    assert!(e.message.contains("`disturbances.link_uncertainty[1].terms[1].error_gain`: must be ≥ 0") && e.message.contains("line 19,"), "{e}");
+    assert!(e.message.contains("`disturbances.link_uncertainty[1].terms[1].error_gain`: must be ≥ 0") && e.message.contains("line 20,"), "{e}");
     println!("out of range: {e}");
 
     // fjm sweep over the term's key: one row per value.
