@@ -75,7 +75,10 @@ impl UserTerm for MyUncertainty {
 impl TermConfig for MyUncertainty {
     fn validate(&self) -> Result<(), ControlError> {
         if self.error_gain < 0.0 {
-            return Err(ControlError::InvalidParameter { name: "error_gain".into(), reason: format!("must be ≥ 0, got {}", self.error_gain) });
+            return Err(ControlError::InvalidParameter {
+                name: "error_gain".into(),
+                reason: format!("must be ≥ 0, got {}", self.error_gain),
+            });
         }
         Ok(())
     }
@@ -199,7 +202,10 @@ fn from_the_command_line(root: &Path, out: &Path) -> Result<(), Box<dyn Error>> 
     // A value the type's validate refuses: named, before any run.
     std::fs::write(&bad, scenario_text(root, "").replace("sign_gain = 0.119, error_gain = 0.34", "sign_gain = 0.119, error_gain = -1"))?;
     let e = cli(&["run", &s(&bad)?, "--out", &s(&out.join("bad"))?]).unwrap_err();
-    assert!(e.message.contains("`disturbances.link_uncertainty[1].terms[1].error_gain`: must be ≥ 0") && e.message.contains("line 20,"), "{e}");
+    assert!(
+        e.message.contains("`disturbances.link_uncertainty[1].terms[1].error_gain`: must be ≥ 0") && e.message.contains("line 20,"),
+        "{e}"
+    );
     println!("out of range: {e}");
 
     // fjm sweep over the term's key: one row per value.

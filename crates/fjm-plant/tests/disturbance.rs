@@ -136,7 +136,8 @@ fn every_builtin_kind_reads_as_a_builtin_term() {
             _ => "c = 1.0",
         };
         let sep = if keys.is_empty() { "" } else { ", " };
-        let t: Term = toml::from_str::<toml::Table>(&format!("t = {{ kind = \"{kind}\"{sep}{keys} }}")).unwrap()["t"].clone().try_into().unwrap();
+        let t: Term =
+            toml::from_str::<toml::Table>(&format!("t = {{ kind = \"{kind}\"{sep}{keys} }}")).unwrap()["t"].clone().try_into().unwrap();
         assert!(!matches!(t, Term::Custom(_)), "{kind}");
         let back = toml::Table::try_from(&t).unwrap();
         assert_eq!(back["kind"].as_str(), Some(kind));

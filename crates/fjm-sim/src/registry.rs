@@ -446,7 +446,12 @@ impl Registry {
                 None => Err(self.unknown_term(c.kind(), key)),
             },
             Term::Sum { terms } => terms.iter().enumerate().try_for_each(|(j, t)| self.validate_term(t, &format!("{key}.terms[{j}]"))),
-            builtin => builtin.check().map_err(|message| ScenarioError::Invalid { origin: String::new(), key: key.to_string(), message, location: None }),
+            builtin => builtin.check().map_err(|message| ScenarioError::Invalid {
+                origin: String::new(),
+                key: key.to_string(),
+                message,
+                location: None,
+            }),
         }
     }
 

@@ -99,7 +99,12 @@ fn a_registered_term_table_is_read_strictly_with_the_key_and_line() {
     // Inside a sum, on another line.
     let e = load("motor_disturbance = [\n  { kind = \"zero\" },\n  { kind = \"sum\", terms = [{ kind = \"constant\", value = 1e-3 }, { kind = \"viscous\", c = -1.0 }] },\n]")
         .unwrap_err();
-    assert_error(&e, "disturbances.motor_disturbance[1].terms[1].c", 23, "`disturbances.motor_disturbance[1].terms[1].c`: must be ≥ 0, got -1");
+    assert_error(
+        &e,
+        "disturbances.motor_disturbance[1].terms[1].c",
+        23,
+        "`disturbances.motor_disturbance[1].terms[1].c`: must be ≥ 0, got -1",
+    );
     let e = load("link_uncertainty = [{ kind = \"viscous\" }, { kind = \"zero\" }]").unwrap_err();
     assert_error(&e, "disturbances.link_uncertainty[0].c", 21, "missing key");
     let e = load("link_uncertainty = [{ kind = \"viscous\", c = \"x\" }, { kind = \"zero\" }]").unwrap_err();
