@@ -70,7 +70,7 @@ fn text(disturbances: &str) -> String {
 }
 
 fn load(disturbances: &str) -> Result<LoadedScenario, ScenarioError> {
-    LoadedScenario::from_str_in(&text(disturbances), "short.toml", fjm_testkit::fixtures::repo(), None, registry())
+    LoadedScenario::from_toml_str_in(&text(disturbances), "short.toml", fjm_testkit::fixtures::repo(), None, registry())
 }
 
 fn assert_error(e: &ScenarioError, key: &str, line: usize, needle: &str) {
@@ -120,8 +120,12 @@ fn an_unknown_kind_is_refused_with_the_known_ones() {
     let e = load("link_uncertainty = [{ kind = \"zero\" }, { kind = \"stepp\", value = 1.0, t0 = 0.0 }]").unwrap_err();
     assert_error(&e, "disturbances.link_uncertainty[1].kind", 21, "did you mean `step`?");
     // Without the registry, a registered kind is unknown.
-    let e = LoadedScenario::from_str(&text("link_uncertainty = [{ kind = \"viscous\", c = 0.5 }, { kind = \"zero\" }]"), "short.toml", ".")
-        .unwrap_err();
+    let e = LoadedScenario::from_toml_str(
+        &text("link_uncertainty = [{ kind = \"viscous\", c = 0.5 }, { kind = \"zero\" }]"),
+        "short.toml",
+        ".",
+    )
+    .unwrap_err();
     assert_error(&e, "disturbances.link_uncertainty[0].kind", 21, "unknown disturbance term kind `viscous`");
     // A built-in term's own errors keep their key and line.
     let e = load("link_uncertainty = [{ kind = \"zero\" }, { kind = \"sine\", amplitude = 1.0, omega = 1.0, phse = 0.0 }]").unwrap_err();
