@@ -23,15 +23,18 @@ between them separates, and both extreme points lie on the axis), which covers t
 separated and touching cases; interpenetrating ones have no closed form and coal is the
 only referee there.
 
-coal is run with gjk/epa tolerances of 1e-12. Where a closed form exists the script checks
-coal against it and records the difference (`coal_vs_closed_form`); the Rust test
+coal is run with gjk/epa tolerances of 1e-12. Every case also gets the exact support-function
+signed distance of scripts/support_referee.py (`referee`: -min over unit directions n of the
+overlap of the two shapes' support intervals along n, searched over every kind of minimiser;
+it matches the closed forms to 1e-16 m). Where a closed form exists the script checks coal and
+the referee against it (`coal_vs_closed_form`); elsewhere coal against the referee. Cases where
+coal differs from the exact value by more than 1e-9 m (its EPA stops early on some concentric
+and deep cylinder pairs) are listed by this script and marked `coal_exact: false`. The Rust test
 (crates/fjm-collision/tests/coal_cross_check.rs) compares fjm to the closed form where there is
-one and to coal where coal agrees with the closed form or there is none, to 1e-9 m; cases
-where coal's EPA is inexact (its difference to the closed form above 1e-9 m) are listed by
-this script and marked `coal_exact: false`.
+one, else to the referee, and to coal wherever `coal_exact`, all to 1e-9 m.
 
-Regenerate:  pip install pin==4.1.0   (brings coal 3.0)
-             python3 scripts/coal_fixtures.py
+Regenerate:  pip install pin==4.1.0 scipy   (pin brings coal 3.0)
+             python3 scripts/coal_fixtures.py    (~10 s per case: the referee's searches)
 """
 
 import json
@@ -41,6 +44,8 @@ import os
 import coal
 import numpy as np
 import pinocchio as pin
+
+import support_referee
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 OUT_DIR = os.path.join(REPO, "tests", "fixtures", "coal")
@@ -309,16 +314,23 @@ def main():
                 d = coal_sd(ka, xyz_a, rpy_a, kb, xyz_b, rpy_b)
                 cf = closed_form(ka, kb, xyz_b) if label in ("separated", "touching", "deep", "centre_inside") else None
                 cf = None if cf is None else float(cf)
-                exact = bool(cf is None or abs(d - cf) <= TOL)
+                ref = float(support_referee.Referee(
+                    support_referee.urdf_shape(SHAPES[ka], xyz_a, rpy_a, octa_vertices),
+                    support_referee.urdf_shape(SHAPES[kb], xyz_b, rpy_b, octa_vertices)).signed_distance())
+                if cf is not None and abs(ref - cf) > 1e-12:
+                    raise SystemExit(f"referee {ref!r} vs closed form {cf!r}: {ka}-{kb} {label} at {xyz_b}")
+                exact = bool(abs(d - (ref if cf is None else cf)) <= TOL)
                 if not exact:
-                    inexact.append((ka, kb, label, xyz_b, d, cf))
+                    inexact.append((ka, kb, label, xyz_b, d, ref if cf is None else cf))
                 cases.append({
                     "a": {"kind": ka, "geometry": SHAPES[ka], "xyz": xyz_a, "rpy": rpy_a},
                     "b": {"kind": kb, "geometry": SHAPES[kb], "xyz": [float(x) for x in xyz_b], "rpy": [float(x) for x in rpy_b]},
                     "configuration": label,
                     "coal": d,
                     "closed_form": cf,
+                    "referee": ref,
                     "coal_vs_closed_form": None if cf is None else abs(d - cf),
+                    "coal_vs_referee": abs(d - ref),
                     "coal_exact": exact,
                 })
     fx = {
@@ -338,9 +350,12 @@ def main():
         fh.write("\n")
     with_cf = [c for c in cases if c["closed_form"] is not None]
     worst = max(c["coal_vs_closed_form"] for c in with_cf)
-    print(f"{len(cases)} cases, {len(with_cf)} with a closed form; coal vs closed form: largest difference {worst:.3e} m")
-    for ka, kb, label, xyz, d, cf in inexact:
-        print(f"  coal inexact: {ka}-{kb} {label} at {np.round(xyz, 4).tolist()}: coal {d!r}, closed form {cf!r}")
+    worst_ref = max(abs(c["referee"] - c["closed_form"]) for c in with_cf)
+    others = [c["coal_vs_referee"] for c in cases if c["closed_form"] is None and c["coal_exact"]]
+    print(f"{len(cases)} cases, {len(with_cf)} with a closed form; coal vs closed form: largest difference {worst:.3e} m; "
+          f"referee vs closed form {worst_ref:.3e} m; coal vs referee elsewhere (where exact) {max(others):.3e} m")
+    for ka, kb, label, xyz, d, want in inexact:
+        print(f"  coal inexact: {ka}-{kb} {label} at {np.round(xyz, 4).tolist()}: coal {d!r}, exact {want!r}")
 
 
 if __name__ == "__main__":

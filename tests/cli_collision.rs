@@ -109,8 +109,15 @@ fn check_json_reports_clearance_and_contacts_at_full_precision_with_the_shipped_
     assert_eq!(contact["links"], serde_json::json!(["panda_link4", "panda_link6"]), "{c}");
     let depth = contact["depth"].as_f64().unwrap();
     assert!(depth > 0.01 && depth < 0.05, "{depth}");
-    // More digits than the text report's six decimals.
+    // More digits than the text report's six decimals: every digit, the library's f64 itself.
     assert!(contact["depth"].to_string().len() > 10, "{}", contact["depth"]);
+    let panda = fjm_urdf::load_urdf(&robot_urdf("panda")).unwrap();
+    let cm = fjm_collision::CollisionModel::new(&panda, &fjm_collision::CollisionOptions::default()).unwrap();
+    let mut ws = fjm_collision::CollisionWorkspace::new(&panda.model, &cm);
+    let qv: Vec<f64> = q.split(',').map(|x| x.parse().unwrap()).collect();
+    let lib = cm.check(&panda.model, &mut ws, &qv);
+    assert_eq!(c["min_clearance"].as_f64().unwrap(), lib.min_clearance);
+    assert_eq!(depth, ws.contacts()[0].depth);
     assert!(c["min_clearance"].as_f64().unwrap() < 0.0);
     // The shipped SRDF parses and removes that pair.
     let o = fjm(&["check", &robot("panda"), "--q", q, "--srdf", &srdf, "--json"]);

@@ -15,9 +15,11 @@
 //!   and its pair, and the contacts. Pairs whose bounding spheres are farther apart than the
 //!   smallest clearance found so far are skipped (exact: they can be neither the minimum nor
 //!   in contact). Does not allocate while no pair is in contact (parry's
-//!   penetration depth, EPA, allocates its own buffers). A contact answer of parry's that
-//!   fails or does not hold up against the shapes' support functions is replaced by the
-//!   support-function signed distance ([`penetration`]): never a silent depth of 0.
+//!   penetration depth, EPA, allocates its own buffers). Each of parry's answers is checked
+//!   against the shapes' support functions (a lower and an upper bound that must agree to
+//!   1e-10 m); a GJK distance that stopped short is polished near its direction, and a contact
+//!   answer that fails or does not hold up is replaced by the support-function signed
+//!   distance ([`penetration`]): exact to 1e-9 m, never a silent depth of 0.
 //! - [`inertia_from_geometry`]: mass properties of a link from its collision shapes at a
 //!   density (opt-in; for URDFs without `<inertial>`).
 //!

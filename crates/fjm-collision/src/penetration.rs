@@ -10,17 +10,31 @@
 //! ```
 //!
 //! (separated: the best separating direction, `−min h` = the gap; interpenetrating: the
-//! direction of least overlap, `min h` = the penetration depth, the shortest translation that
-//! separates them). It needs only support points, so it holds for every shape fjm builds
-//! (boxes, spheres, cylinders, convex hulls of meshes). The minimum is searched among
-//! 2000 candidate directions — the face normals of both shapes and the cross products of their edge
-//! directions when they are boxes (for two boxes these contain the exact minimiser: the
-//! separating-axis theorem), a Fibonacci sphere, the line between the centres — and refined from
-//! the best eight by a pattern search on the sphere (24 directions per step) down to 1e-12 rad.
-//! Kinks of h (box edges) can stop the search short of the minimiser; the error is then small
-//! (largest difference to parry 5.1e-5 m on 90 random interpenetrating box, sphere and cylinder
-//! pairs, see the tests) but not zero: this is a fallback that always answers, not an exact
-//! routine. [`crate::signed_distance`] first retries parry on the pair turned by 1e-9 rad.
+//! direction of least overlap of the two support intervals, `min h` = the penetration depth,
+//! the shortest translation that separates them). Every `h(n)` is the overlap along an actual
+//! direction, so the answer can only err by missing the minimiser; the search is built so that
+//! it cannot. `h` is smooth on the sphere of directions except on known kink sets of the shapes
+//! fjm builds: the great circles `n·e = 0` for every edge direction `e` of a box or convex hull
+//! and the axis of a cylinder (face, edge or side-line contact), and the face normals of
+//! boxes and hulls and the axes of cylinders (point kinks). The minimum is therefore attained
+//! at one of three kinds of direction, all searched:
+//!
+//! 1. where two kink sets cross: the face normals and axes, and `e_A × e_B` for every edge or
+//!    axis direction `e_A` of A and `e_B` of B (for two boxes, the 15 axes of the
+//!    separating-axis theorem; for two cylinders, the cross product of their axes);
+//! 2. on a kink circle: `h` along the circle at 256 angles, then a golden-section search
+//!    (which needs no smoothness) in the bracket of every local minimum, to 1e-14 rad;
+//! 3. at a smooth stationary point (rim–rim, rim–face, vertex–rim contacts, spheres): 2000
+//!    directions on a Fibonacci sphere, the line between the centres and the caller's hint,
+//!    then a pattern search on the sphere (24 directions per step, down to 1e-12 rad) from the
+//!    eight best distinct ones and from the best direction of kinds 1 and 2.
+//!
+//! Checked against an independent referee built the same way in Python
+//! (`scripts/support_referee.py`, which matches the closed forms of the collision fixture to
+//! 1e-16 m) and against parry where parry's answer holds, to 1e-9 m (tests). It needs only
+//! support points, face normals and edge directions, and does not allocate; its cost grows with
+//! the number of hull edges (pairs of edges for two hulls), so it serves only the pairs where
+//! parry fails. [`crate::signed_distance`] first retries parry on the pair turned by 1e-9 rad.
 
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::shape::SharedShape;
@@ -37,22 +51,265 @@ pub(crate) fn overlap(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, 
     n.dot(support(p1, s1, n)) - n.dot(support(p2, s2, -n))
 }
 
-/// Face normals (world) of a box shape, none for other shapes.
-fn box_axes(pose: &Pose, shape: &SharedShape) -> Option<[Vector; 3]> {
-    shape.as_cuboid()?;
-    Some([pose.rotation * Vector::X, pose.rotation * Vector::Y, pose.rotation * Vector::Z])
-}
-
-/// The eight best (smallest h) directions seen so far.
-struct Best([(f64, Vector); 8]);
-
-impl Best {
-    fn offer(&mut self, h: f64, n: Vector) {
-        if h < self.0[7].0 {
-            self.0[7] = (h, n);
-            self.0.sort_by(|a, b| a.0.total_cmp(&b.0));
+/// Calls `f` with every world direction `e` across whose great circle `n·e = 0` the support
+/// function of `shape` is not smooth: box axes, the cylinder axis, hull edge directions.
+fn kink_directions(pose: &Pose, shape: &SharedShape, mut f: impl FnMut(Vector)) {
+    if shape.as_cuboid().is_some() {
+        for a in [Vector::X, Vector::Y, Vector::Z] {
+            f(pose.rotation * a);
+        }
+    } else if shape.as_cylinder().is_some() {
+        f(pose.rotation * Vector::Y);
+    } else if let Some(poly) = shape.as_convex_polyhedron() {
+        let pts = poly.points();
+        for e in poly.edges() {
+            let d = pts[e.vertices[1] as usize] - pts[e.vertices[0] as usize];
+            if d.length() > 0.0 {
+                f(pose.rotation * d.normalize());
+            }
         }
     }
+}
+
+/// Calls `f` with the world directions where the support function of `shape` has a point kink
+/// (box face normals, cylinder axis, hull face normals), with both signs.
+fn kink_points(pose: &Pose, shape: &SharedShape, mut f: impl FnMut(Vector)) {
+    let mut both = |n: Vector| {
+        f(n);
+        f(-n);
+    };
+    if shape.as_cuboid().is_some() {
+        for a in [Vector::X, Vector::Y, Vector::Z] {
+            both(pose.rotation * a);
+        }
+    } else if shape.as_cylinder().is_some() {
+        both(pose.rotation * Vector::Y);
+    } else if let Some(poly) = shape.as_convex_polyhedron() {
+        for face in poly.faces() {
+            both(pose.rotation * face.normal);
+        }
+    }
+}
+
+/// Unit vectors spanning the plane perpendicular to the unit `n`.
+fn tangents(n: Vector) -> (Vector, Vector) {
+    let t1 = if n.x.abs() < 0.9 { n.cross(Vector::X) } else { n.cross(Vector::Y) }.normalize();
+    (t1, n.cross(t1))
+}
+
+/// The eight best (smallest h) mutually distinct directions seen on the Fibonacci sphere.
+struct Starts([(f64, Vector); 8]);
+
+impl Starts {
+    /// Two directions closer than this (cosine of ~2.5 sample spacings) are one start.
+    const SAME: f64 = 0.9985;
+
+    fn offer(&mut self, h: f64, n: Vector) {
+        if let Some(i) = self.0.iter().position(|s| s.0.is_finite() && s.1.dot(n) > Self::SAME) {
+            if h < self.0[i].0 {
+                self.0[i] = (h, n);
+            }
+        } else if h < self.0[7].0 {
+            self.0[7] = (h, n);
+        } else {
+            return;
+        }
+        self.0.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+}
+
+/// The running minimum of `h` over the directions tried.
+struct Search<'a> {
+    p1: &'a Pose,
+    s1: &'a SharedShape,
+    p2: &'a Pose,
+    s2: &'a SharedShape,
+    h: f64,
+    n: Vector,
+}
+
+impl Search<'_> {
+    fn h_of(&self, n: Vector) -> f64 {
+        overlap(self.p1, self.s1, self.p2, self.s2, n)
+    }
+
+    fn try_dir(&mut self, n: Vector) -> f64 {
+        let h = self.h_of(n);
+        if h < self.h {
+            self.h = h;
+            self.n = n;
+        }
+        h
+    }
+
+    /// Kind 2 (module docs): the minimum of `h` on the great circle perpendicular to `e`.
+    fn on_circle(&mut self, e: Vector) {
+        const SAMPLES: usize = 256;
+        let (t1, t2) = tangents(e);
+        let at = |th: f64| t1 * th.cos() + t2 * th.sin();
+        let step = std::f64::consts::TAU / SAMPLES as f64;
+        let (mut prev2, mut prev) = (self.h_of(at(-2.0 * step)), self.h_of(at(-step)));
+        for k in 0..=SAMPLES {
+            let cur = self.h_of(at(k as f64 * step));
+            // prev (at k − 1) is a local minimum of the samples: refine in [k − 2, k].
+            if prev <= prev2 && prev <= cur {
+                let centre = (k as f64 - 1.0) * step;
+                let (mut lo, mut hi) = (-step, step);
+                let g = (5f64.sqrt() - 1.0) / 2.0;
+                let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                let (mut f1, mut f2) = (self.h_of(at(centre + x1)), self.h_of(at(centre + x2)));
+                while hi - lo > 1e-14 {
+                    if f1 <= f2 {
+                        (hi, x2, f2) = (x2, x1, f1);
+                        x1 = hi - g * (hi - lo);
+                        f1 = self.h_of(at(centre + x1));
+                    } else {
+                        (lo, x1, f1) = (x1, x2, f2);
+                        x2 = lo + g * (hi - lo);
+                        f2 = self.h_of(at(centre + x2));
+                    }
+                }
+                self.try_dir(at(centre + x1));
+                self.try_dir(at(centre + x2));
+            }
+            (prev2, prev) = (prev, cur);
+        }
+    }
+
+    /// Kind 3 (module docs): pattern search of `h` on the unit sphere from `n`.
+    fn refine(&mut self, mut n: Vector) {
+        let mut h = self.h_of(n);
+        let mut step: f64 = 0.05;
+        while step > 1e-12 {
+            let (t1, t2) = tangents(n);
+            let mut improved = false;
+            for k in 0..24 {
+                let a = k as f64 * std::f64::consts::TAU / 24.0;
+                let t = t1 * a.cos() + t2 * a.sin();
+                let cand = (n * step.cos() + t * step.sin()).normalize();
+                let hc = self.h_of(cand);
+                if hc < h {
+                    h = hc;
+                    n = cand;
+                    improved = true;
+                    break;
+                }
+            }
+            if !improved {
+                step *= 0.5;
+            }
+        }
+        self.try_dir(n);
+    }
+}
+
+/// How far from the starting direction [`polish`] looks (rad).
+const NEAR: f64 = 0.02;
+
+impl Search<'_> {
+    /// Kind 2 near `n0`: golden-section search of `h` on the arc of the great circle
+    /// perpendicular to `e` within [`NEAR`] of the point of the circle closest to `n0`.
+    fn on_arc(&mut self, e: Vector, n0: Vector) {
+        let m = n0 - e * e.dot(n0);
+        if m.length() < 1e-12 {
+            return;
+        }
+        let m = m.normalize();
+        let t = e.cross(m);
+        let at = |th: f64| m * th.cos() + t * th.sin();
+        let g = (5f64.sqrt() - 1.0) / 2.0;
+        let (mut lo, mut hi) = (-NEAR, NEAR);
+        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        let (mut f1, mut f2) = (self.h_of(at(x1)), self.h_of(at(x2)));
+        while hi - lo > 1e-12 {
+            if f1 <= f2 {
+                (hi, x2, f2) = (x2, x1, f1);
+                x1 = hi - g * (hi - lo);
+                f1 = self.h_of(at(x1));
+            } else {
+                (lo, x1, f1) = (x1, x2, f2);
+                x2 = lo + g * (hi - lo);
+                f2 = self.h_of(at(x2));
+            }
+        }
+        self.try_dir(at(x1));
+        self.try_dir(at(x2));
+    }
+
+    /// Kind 3 near `n0`: damped Newton steps on `h` in the tangent plane at the current
+    /// direction (central differences), each taken only if it lowers `h`.
+    fn newton(&mut self, mut n: Vector) {
+        const S: f64 = 1e-5;
+        let mut h = self.h_of(n);
+        for _ in 0..12 {
+            let (t1, t2) = tangents(n);
+            let f = |u: f64, v: f64| self.h_of((n + t1 * u + t2 * v).normalize());
+            let (fp0, fm0, f0p, f0m) = (f(S, 0.0), f(-S, 0.0), f(0.0, S), f(0.0, -S));
+            let (fpp, fmm, fpm, fmp) = (f(S, S), f(-S, -S), f(S, -S), f(-S, S));
+            let g = [(fp0 - fm0) / (2.0 * S), (f0p - f0m) / (2.0 * S)];
+            let (huu, hvv) = ((fp0 - 2.0 * h + fm0) / (S * S), (f0p - 2.0 * h + f0m) / (S * S));
+            let huv = (fpp - fpm - fmp + fmm) / (4.0 * S * S);
+            let det = huu * hvv - huv * huv;
+            let mut step =
+                if huu > 0.0 && det > 0.0 { [-(hvv * g[0] - huv * g[1]) / det, -(huu * g[1] - huv * g[0]) / det] } else { [-g[0], -g[1]] };
+            let mut moved = false;
+            for _ in 0..20 {
+                let cand = (n + t1 * step[0] + t2 * step[1]).normalize();
+                let hc = self.h_of(cand);
+                if hc < h {
+                    (n, h, moved) = (cand, hc, true);
+                    break;
+                }
+                step = [step[0] * 0.25, step[1] * 0.25];
+            }
+            if !moved || step[0].hypot(step[1]) < 1e-11 {
+                break;
+            }
+        }
+        self.try_dir(n);
+    }
+}
+
+/// The signed distance `−min_n h(n)` searched only within [`NEAR`] (rad) of `n0`: the same
+/// three kinds of direction as [`support_signed_distance`], nearby. For a direction that is
+/// already close to the minimiser (parry's GJK stops at a relative gap of ~5e-8), it is exact
+/// at a fraction of the cost of the global search. Does not allocate.
+pub fn polish(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, n0: Vector) -> f64 {
+    let n0 = n0.normalize();
+    let mut s = Search { p1, s1, p2, s2, h: f64::INFINITY, n: n0 };
+    s.try_dir(n0);
+    let near = NEAR.cos();
+    let point = |s: &mut Search, n: Vector| {
+        if n.dot(n0) > near {
+            s.try_dir(n);
+        }
+    };
+    kink_points(p1, s1, |n| point(&mut s, n));
+    kink_points(p2, s2, |n| point(&mut s, n));
+    kink_directions(p1, s1, |ea| {
+        kink_directions(p2, s2, |eb| {
+            let c = ea.cross(eb);
+            if c.length() > 1e-12 {
+                let c = c.normalize();
+                point(&mut s, c);
+                point(&mut s, -c);
+            }
+        })
+    });
+    let sin_near = NEAR.sin();
+    let arc = |s: &mut Search, e: Vector| {
+        if e.dot(n0).abs() < sin_near {
+            s.on_arc(e, n0);
+        }
+    };
+    kink_directions(p1, s1, |e| arc(&mut s, e));
+    kink_directions(p2, s2, |e| arc(&mut s, e));
+    s.newton(n0);
+    let best = s.n;
+    if best.dot(n0) < 1.0 - 1e-15 {
+        s.newton(best);
+    }
+    -s.h
 }
 
 /// The signed distance `−min_n h(n)` (module docs): negative when the shapes interpenetrate.
@@ -64,32 +321,42 @@ pub fn support_signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &Shar
 /// [`support_signed_distance`] with one more candidate direction `hint` (unit, from shape 1
 /// towards shape 2; e.g. the normal of an answer of parry's that did not hold up).
 pub fn support_signed_distance_from(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, hint: Option<Vector>) -> f64 {
-    let mut best = Best([(f64::INFINITY, Vector::X); 8]);
-    let mut try_dir = |n: Vector| {
+    let mut s = Search { p1, s1, p2, s2, h: f64::INFINITY, n: Vector::X };
+    // Kind 1: point kinks of either shape, crossings of a kink circle of A with one of B.
+    kink_points(p1, s1, |n| {
+        s.try_dir(n);
+    });
+    kink_points(p2, s2, |n| {
+        s.try_dir(n);
+    });
+    kink_directions(p1, s1, |ea| {
+        kink_directions(p2, s2, |eb| {
+            let c = ea.cross(eb);
+            if c.length() > 1e-12 {
+                let c = c.normalize();
+                s.try_dir(c);
+                s.try_dir(-c);
+            }
+        })
+    });
+    // Kind 2: the kink circles.
+    kink_directions(p1, s1, |e| s.on_circle(e));
+    kink_directions(p2, s2, |e| s.on_circle(e));
+    let best_kink = s.n;
+    // Kind 3: smooth stationary points.
+    let mut starts = Starts([(f64::INFINITY, Vector::X); 8]);
+    let mut start = |s: &mut Search, n: Vector| {
         for m in [n, -n] {
-            best.offer(overlap(p1, s1, p2, s2, m), m);
+            let h = s.try_dir(m);
+            starts.offer(h, m);
         }
     };
-    let (a1, a2) = (box_axes(p1, s1), box_axes(p2, s2));
-    for u in a1.iter().chain(a2.iter()).flatten() {
-        try_dir(*u);
-    }
-    if let (Some(a1), Some(a2)) = (a1, a2) {
-        for u in &a1 {
-            for v in &a2 {
-                let c = u.cross(*v);
-                if c.length() > 1e-9 {
-                    try_dir(c.normalize());
-                }
-            }
-        }
-    }
     if let Some(n) = hint.filter(|n| n.is_finite() && n.length() > 1e-12) {
-        try_dir(n.normalize());
+        start(&mut s, n.normalize());
     }
     let centre = p2.translation - p1.translation;
     if centre.length() > 1e-12 {
-        try_dir(centre.normalize());
+        start(&mut s, centre.normalize());
     }
     let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
     let m = 2000;
@@ -97,41 +364,17 @@ pub fn support_signed_distance_from(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: 
         let z = 1.0 - 2.0 * (k as f64 + 0.5) / m as f64;
         let r = (1.0 - z * z).sqrt();
         let phi = golden * k as f64;
-        try_dir(Vector::new(r * phi.cos(), r * phi.sin(), z));
+        start(&mut s, Vector::new(r * phi.cos(), r * phi.sin(), z));
     }
-    let mut h = best.0[0].0;
-    for &(h0, n0) in &best.0 {
+    for &(h0, n0) in &starts.0 {
         if h0.is_finite() {
-            h = h.min(refine(p1, s1, p2, s2, n0, h0));
+            s.refine(n0);
         }
     }
-    -h
-}
-
-/// Pattern search of `h` on the unit sphere from `n` (rotations about two tangent axes).
-fn refine(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, mut n: Vector, mut h: f64) -> f64 {
-    let mut step: f64 = 0.05;
-    while step > 1e-12 {
-        let t1 = if n.x.abs() < 0.9 { n.cross(Vector::X) } else { n.cross(Vector::Y) }.normalize();
-        let t2 = n.cross(t1);
-        let mut improved = false;
-        for k in 0..24 {
-            let a = k as f64 * std::f64::consts::TAU / 24.0;
-            let t = t1 * a.cos() + t2 * a.sin();
-            let cand = (n * step.cos() + t * step.sin()).normalize();
-            let hc = overlap(p1, s1, p2, s2, cand);
-            if hc < h {
-                h = hc;
-                n = cand;
-                improved = true;
-                break;
-            }
-        }
-        if !improved {
-            step *= 0.5;
-        }
+    if best_kink.is_finite() {
+        s.refine(best_kink);
     }
-    h
+    -s.h
 }
 
 #[cfg(test)]
@@ -219,7 +462,7 @@ mod tests {
             };
             compared += 1;
             worst = worst.max((ours - theirs).abs());
-            assert!((ours - theirs).abs() < 1e-4, "shapes {i},{j}: ours {ours}, parry {theirs}");
+            assert!((ours - theirs).abs() < 1e-9, "shapes {i},{j}: ours {ours}, parry {theirs}");
         }
         assert!(compared > 40, "{compared}");
         println!("{compared} interpenetrating pairs, largest difference to parry {worst:.3e} m");

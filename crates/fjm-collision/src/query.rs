@@ -62,6 +62,9 @@ pub struct CollisionWorkspace {
     /// The pair count of the model it was built for.
     pairs: usize,
     contacts: Vec<Contact>,
+    /// Pairs apart whose distance parry's GJK left with a gap above [`APART_TOL`]: the pair,
+    /// the lower bound and the direction it was found along.
+    pending: Vec<(Pair, f64, Vector)>,
 }
 
 impl CollisionWorkspace {
@@ -74,6 +77,7 @@ impl CollisionWorkspace {
             shape_center: vec![Vector::ZERO; cm.shapes.len()],
             pairs: cm.n_pairs(),
             contacts: Vec::with_capacity(cm.n_pairs()),
+            pending: Vec::with_capacity(cm.n_pairs()),
         }
     }
 
@@ -116,6 +120,7 @@ impl CollisionModel {
             ws.shape_center[s] = ws.shape_pose[s].transform_point(shape.bound.0);
         }
         ws.contacts.clear();
+        ws.pending.clear();
         let mut out = Check { min_clearance: f64::INFINITY, closest: None, n_contacts: 0, deepest: None };
         // A pair whose bounding spheres are apart by more than the smallest clearance so far
         // (and by more than 0) can neither be the closest pair nor in contact: skipped.
@@ -125,8 +130,8 @@ impl CollisionModel {
             if far(lb, out.min_clearance) {
                 continue;
             }
-            let d = signed_distance(&ws.shape_pose[a], &self.shapes[a].shape, &ws.shape_pose[b], &self.shapes[b].shape);
-            record(&mut out, &mut ws.contacts, Pair::SelfPair(a, b), d);
+            let (p1, s1, p2, s2) = (&ws.shape_pose[a], &self.shapes[a].shape, &ws.shape_pose[b], &self.shapes[b].shape);
+            fold(&mut out, &mut ws.contacts, &mut ws.pending, Pair::SelfPair(a, b), p1, s1, p2, s2);
         }
         for &(s, o) in &self.obstacle_pairs {
             let ob = &self.placed[o];
@@ -135,14 +140,67 @@ impl CollisionModel {
             if far(lb, out.min_clearance) {
                 continue;
             }
-            let d = if ob.is_plane {
-                plane_distance(&ws.shape_pose[s], &self.shapes[s].shape, &ob.pose, &ob.shape)
+            if ob.is_plane {
+                let d = plane_distance(&ws.shape_pose[s], &self.shapes[s].shape, &ob.pose, &ob.shape);
+                record(&mut out, &mut ws.contacts, Pair::Obstacle(s, o), d);
             } else {
-                signed_distance(&ws.shape_pose[s], &self.shapes[s].shape, &ob.pose, &ob.shape)
+                fold(
+                    &mut out,
+                    &mut ws.contacts,
+                    &mut ws.pending,
+                    Pair::Obstacle(s, o),
+                    &ws.shape_pose[s],
+                    &self.shapes[s].shape,
+                    &ob.pose,
+                    &ob.shape,
+                );
+            }
+        }
+        // The pairs apart whose GJK distance is not exact to APART_TOL and whose lower bound
+        // leaves them a chance of being the closest: their exact distance (the others are
+        // farther than the minimum whatever it is).
+        for &(pair, lower, n) in &ws.pending {
+            if lower >= out.min_clearance {
+                continue;
+            }
+            let (p1, s1, p2, s2) = match pair {
+                Pair::SelfPair(a, b) => (&ws.shape_pose[a], &self.shapes[a].shape, &ws.shape_pose[b], &self.shapes[b].shape),
+                Pair::Obstacle(s, o) => (&ws.shape_pose[s], &self.shapes[s].shape, &self.placed[o].pose, &self.placed[o].shape),
             };
-            record(&mut out, &mut ws.contacts, Pair::Obstacle(s, o), d);
+            let d = penetration::polish(p1, s1, p2, s2, n);
+            if d < out.min_clearance {
+                out.min_clearance = d;
+                out.closest = Some(pair);
+            }
         }
         out
+    }
+}
+
+/// One pair into the check: exact signed distances are recorded; a pair apart whose GJK gap
+/// is above [`APART_TOL`] is recorded at its upper bound and left in `pending`.
+#[allow(clippy::too_many_arguments)]
+fn fold(
+    out: &mut Check,
+    contacts: &mut Vec<Contact>,
+    pending: &mut Vec<(Pair, f64, Vector)>,
+    pair: Pair,
+    p1: &Pose,
+    s1: &SharedShape,
+    p2: &Pose,
+    s2: &SharedShape,
+) {
+    match bounds(p1, s1, p2, s2) {
+        Bounds::Exact(d) => record(out, contacts, pair, d),
+        Bounds::Apart { upper, lower, n } => {
+            if lower <= 0.0 {
+                // Touching within GJK's tolerance: whether in contact is decided exactly.
+                record(out, contacts, pair, penetration::polish(p1, s1, p2, s2, n).min(upper));
+            } else {
+                record(out, contacts, pair, upper);
+                pending.push((pair, lower, n));
+            }
+        }
     }
 }
 
@@ -153,7 +211,8 @@ fn record(out: &mut Check, contacts: &mut Vec<Contact>, pair: Pair, d: f64) {
         out.closest = Some(pair);
     }
     if d <= 0.0 {
-        let c = Contact { pair, depth: -d };
+        // 0 − d, not −d: touching is a depth of +0, not −0.
+        let c = Contact { pair, depth: 0.0 - d };
         contacts.push(c);
         out.n_contacts += 1;
         if out.deepest.is_none_or(|x| c.depth > x.depth) {
@@ -162,41 +221,88 @@ fn record(out: &mut Check, contacts: &mut Vec<Contact>, pair: Pair, d: f64) {
     }
 }
 
+/// Largest gap (m) between parry's GJK distance (an upper bound: the distance of two points of
+/// the shapes) and the lower bound `−h(n)` along its direction below which the GJK distance
+/// is taken as it is; above it (GJK stops at a relative gap of ~5e-8, up to 3e-9 m seen on
+/// rotated cylinders) the distance is polished ([`penetration::polish`]).
+const APART_TOL: f64 = 1e-10;
+
+/// What parry's GJK leaves of a pair's signed distance.
+enum Bounds {
+    /// Exact to [`APART_TOL`] (apart), or the checked penetration answer (in contact).
+    Exact(f64),
+    /// Apart, the distance in `[lower, upper]`, `lower = −h(n)`.
+    Apart { upper: f64, lower: f64, n: Vector },
+}
+
+/// Bounds on the signed distance of two convex shapes (see [`signed_distance`]).
+fn bounds(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> Bounds {
+    let cp = query::closest_points(p1, s1.as_ref(), p2, s2.as_ref(), f64::MAX)
+        .expect("parry supports closest points between these convex shapes");
+    if let query::ClosestPoints::WithinMargin(a, b) = cp {
+        let upper = a.distance(b);
+        let n = (b - a) / upper;
+        if upper > 1e-6 {
+            let lower = -penetration::overlap(p1, s1, p2, s2, n);
+            if upper - lower <= APART_TOL {
+                return Bounds::Exact(upper);
+            }
+            return Bounds::Apart { upper, lower, n };
+        }
+        // Within a micrometre: the direction between the points is too uncertain to start
+        // from (rare; the global search).
+        return Bounds::Exact(penetration::support_signed_distance_from(p1, s1, p2, s2, Some(n)).min(upper));
+    }
+    Bounds::Exact(penetrating(p1, s1, p2, s2))
+}
+
 /// Distance when apart, minus the penetration depth when overlapping (0 when touching), of
-/// two convex shapes (the ones fjm builds: boxes, balls, cylinders, convex hulls).
+/// two convex shapes (the ones fjm builds: boxes, balls, cylinders, convex hulls), exact to
+/// 1e-10 m: parry's GJK distance when its own direction bounds it from below to
+/// 1e-10 m, else polished near that direction ([`penetration::polish`]); parry's EPA depth
+/// when its normal realises it, else the support-function signed distance
+/// ([`penetration::support_signed_distance`]).
 ///
 /// # Panics
 /// If a shape is not one parry computes distances and contacts for (fjm never builds one).
 pub fn signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 {
-    let d = query::distance(p1, s1.as_ref(), p2, s2.as_ref()).expect("parry supports distance between these convex shapes").distance;
-    if d > 0.0 {
-        return d;
+    match bounds(p1, s1, p2, s2) {
+        Bounds::Exact(d) => d,
+        Bounds::Apart { upper, n, .. } => penetration::polish(p1, s1, p2, s2, n).min(upper),
     }
+}
+
+/// The signed distance of two shapes GJK finds touching or overlapping.
+fn penetrating(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 {
     let contact = query::contact(p1, s1.as_ref(), p2, s2.as_ref(), 0.0).expect("parry supports contact between these convex shapes");
     if let Some(c) = contact.filter(|c| holds(p1, s1, p2, s2, c)) {
         return c.dist.min(0.0);
     }
     // parry's EPA failed (it does on some deep box–box and hull overlaps) or gave a depth its
     // own normal does not realise (concentric shapes, cylinders against hulls): never a
-    // silent 0 or a wrong depth. First parry again on the pair turned by 1e-9 rad (EPA fails
-    // on degenerate configurations; the depth moves by ~1e-9 × the shape size), then the
-    // support-function signed distance (penetration.rs), started also from parry's normal.
+    // silent 0 or a wrong depth. First parry again on shape 2 turned by 1e-9 rad about its
+    // origin (EPA fails on degenerate configurations; the depth moves by ~1e-9 × the shape
+    // size), polished on the pair itself near that normal; then the support-function signed
+    // distance (penetration.rs), started also from parry's normal.
     for axis in [Vector::X, Vector::Y, Vector::Z] {
-        let turned = Pose::from_rotation(Rotation::from_scaled_axis(axis * 1e-9)) * *p2;
+        let turned = Pose::from_parts(p2.translation, Rotation::from_scaled_axis(axis * 1e-9) * p2.rotation);
         if let Ok(Some(c)) = query::contact(p1, s1.as_ref(), &turned, s2.as_ref(), 0.0) {
             if holds(p1, s1, &turned, s2, &c) {
-                return c.dist.min(0.0);
+                // Exact for the turned pair; the pair itself near that normal.
+                return penetration::polish(p1, s1, p2, s2, c.normal1).min(0.0);
             }
         }
     }
     penetration::support_signed_distance_from(p1, s1, p2, s2, contact.map(|c| c.normal1)).min(0.0)
 }
 
-/// Whether parry's contact is self-consistent: translating shape 2 by its depth along its
-/// normal separates the pair, i.e. the support-function overlap along `normal1` equals the
-/// reported depth (within 1e-9 m and 1e-9 of the shapes' size). A converged EPA answer
-/// satisfies this; the wrong ones seen (depth 0 for concentric shapes, a too-small depth for
-/// cylinders against hulls) do not.
+/// Whether parry's contact is exact: translating shape 2 by its depth along its normal
+/// separates the pair, i.e. the support-function overlap along `normal1` (an upper bound on
+/// the depth) equals the reported depth (EPA's face distance of a polytope inside the
+/// Minkowski difference, a lower bound), within 1e-10 m and 1e-10 of the shapes' size. A
+/// converged EPA answer satisfies this; the wrong ones seen (depth 0 for concentric shapes, a
+/// too-small depth for cylinders against hulls) do not, nor do 16 of the 1676 contact answers
+/// over the Panda bench's 1000 configurations (off by 1e-10 to at most 1.4e-9 m: those take the retry).
 fn holds(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, c: &query::Contact) -> bool {
     let n = c.normal1;
     if !(n.is_finite() && (n.length() - 1.0).abs() < 1e-6) {
@@ -204,7 +310,7 @@ fn holds(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, c: &query::Co
     }
     let h = penetration::overlap(p1, s1, p2, s2, n);
     let size = s1.compute_local_bounding_sphere().radius + s2.compute_local_bounding_sphere().radius;
-    (h + c.dist).abs() <= 1e-9 * (1.0 + size)
+    (h + c.dist).abs() <= 1e-10 * (1.0 + size)
 }
 
 /// Signed distance of a convex shape to a half-space: `n·(s(−n) − p0)` with `s(−n)` the

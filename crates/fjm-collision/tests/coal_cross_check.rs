@@ -1,19 +1,17 @@
 //! Signed distance of every primitive pair kind URDF has (box, sphere, cylinder, convex
 //! mesh) in separated, touching, deeply interpenetrating and centre-inside configurations,
-//! against closed forms and against coal (hpp-fcl, an independent implementation), to 1e-9 m.
+//! against closed forms, an exact support-function referee and coal (hpp-fcl, an independent
+//! implementation), to 1e-9 m, every case.
 //!
 //! Fixture: tests/fixtures/coal/signed_distance.json and the convex mesh octahedron.stl, made
-//! by scripts/coal_fixtures.py (its docs give the closed forms). Each case is built as a
-//! robot whose fixed base carries shape A and whose second link carries shape B, so the URDF
-//! conventions (origin rpy, cylinder axis z, mesh scale) are part of what is checked. The
-//! reference is the closed form where there is one, else coal where its EPA converged (the
-//! fixture marks the few cases where coal's EPA is inexact against the closed form: there
-//! the closed form is the referee).
-//!
-//! One known limit on fjm's side: on separated pairs with a cylinder in a rotated pose,
-//! parry's GJK stops up to 3.1e-9 m above coal (both report distances between points of the
-//! shapes, so coal's smaller value is the closer one). Those cases are held to 5e-9 m and
-//! counted; every other case to 1e-9 m.
+//! by scripts/coal_fixtures.py (its docs give the closed forms; scripts/support_referee.py the
+//! referee: the minimum over unit directions of the overlap of the two support intervals,
+//! searched over every kind of minimiser, equal to the closed forms to 1e-16 m). Each case is
+//! built as a robot whose fixed base carries shape A and whose second link carries shape B, so
+//! the URDF conventions (origin rpy, cylinder axis z, mesh scale) are part of what is checked.
+//! The reference is the closed form where there is one, else the referee; fjm is also held to
+//! coal wherever coal is exact (the fixture marks the three cylinder–cylinder cases where
+//! coal's EPA stops early, up to 2.3e-6 m off the closed form, `coal_exact: false`).
 
 use std::path::{Path, PathBuf};
 
@@ -21,8 +19,6 @@ use fjm_collision::{CollisionModel, CollisionOptions, CollisionWorkspace};
 use serde_json::Value;
 
 const TOL: f64 = 1e-9;
-/// Separated rotated pairs with a cylinder (module docs).
-const TOL_GJK_CYLINDER: f64 = 5e-9;
 
 fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/coal")
@@ -69,53 +65,53 @@ fn fjm_distance(case: &Value, dir: &Path) -> f64 {
 }
 
 #[test]
-fn signed_distance_of_every_pair_kind_matches_closed_forms_and_coal() {
+fn signed_distance_of_every_pair_kind_matches_closed_forms_referee_and_coal() {
     let dir = fixtures();
     let fx: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("signed_distance.json")).unwrap()).unwrap();
     let cases = fx["cases"].as_array().unwrap();
-    let (mut vs_closed, mut vs_coal, mut coal_inexact, mut gjk_cylinder) = (0, 0, 0, 0);
+    let (mut vs_closed, mut vs_referee, mut vs_coal, mut coal_inexact) = (0, 0, 0, 0);
     let mut kinds = std::collections::BTreeSet::new();
     let mut failures = Vec::new();
-    let mut worst: f64 = 0.0;
+    let (mut worst, mut worst_coal): (f64, f64) = (0.0, 0.0);
     for case in cases {
         let (ka, kb, conf) =
             (case["a"]["kind"].as_str().unwrap(), case["b"]["kind"].as_str().unwrap(), case["configuration"].as_str().unwrap());
         kinds.insert((ka, kb, conf.trim_end_matches("_rotated")));
         let ours = fjm_distance(case, &dir);
         let coal = case["coal"].as_f64().unwrap();
-        let (want, referee) = match case["closed_form"].as_f64() {
+        let referee = case["referee"].as_f64().unwrap();
+        let (want, name) = match case["closed_form"].as_f64() {
             Some(cf) => {
                 vs_closed += 1;
-                if !case["coal_exact"].as_bool().unwrap() {
-                    coal_inexact += 1;
-                }
                 (cf, "closed form")
             }
             None => {
-                vs_coal += 1;
-                (coal, "coal")
+                vs_referee += 1;
+                (referee, "referee")
             }
         };
         let err = (ours - want).abs();
         worst = worst.max(err);
-        let loose = conf == "separated_rotated" && (ka == "cylinder" || kb == "cylinder");
-        if loose && err > TOL {
-            gjk_cylinder += 1;
+        let at = &case["b"]["xyz"];
+        if err > TOL {
+            failures.push(format!("{ka}-{kb} {conf} at {at}: fjm {ours:e}, {name} {want:e} (coal {coal:e}), off by {err:.2e}"));
         }
-        if err > if loose { TOL_GJK_CYLINDER } else { TOL } {
-            failures.push(format!(
-                "{ka}-{kb} {conf} at {}: fjm {ours:e}, {referee} {want:e} (coal {coal:e}), off by {err:.2e}",
-                case["b"]["xyz"]
-            ));
+        if case["coal_exact"].as_bool().unwrap() {
+            vs_coal += 1;
+            worst_coal = worst_coal.max((ours - coal).abs());
+            if (ours - coal).abs() > TOL {
+                failures.push(format!("{ka}-{kb} {conf} at {at}: fjm {ours:e}, coal {coal:e}, off by {:.2e}", (ours - coal).abs()));
+            }
+        } else {
+            coal_inexact += 1;
         }
     }
     println!(
-        "{} cases ({vs_closed} against closed forms, {coal_inexact} of them where coal's EPA is inexact; {vs_coal} against coal); \
-         largest difference {worst:.2e} m; {gjk_cylinder} separated rotated cylinder pairs beyond 1e-9 m",
+        "{} cases: {vs_closed} against closed forms, {vs_referee} against the referee, largest difference {worst:.2e} m; \
+         {vs_coal} against coal, largest difference {worst_coal:.2e} m ({coal_inexact} where coal's EPA is inexact)",
         cases.len()
     );
-    assert!(failures.is_empty(), "{} of {} cases off by more than the tolerance:\n{}", failures.len(), cases.len(), failures.join("\n"));
-    assert!(gjk_cylinder <= 3, "{gjk_cylinder} separated rotated cylinder pairs beyond 1e-9 m");
+    assert!(failures.is_empty(), "{} failures in {} cases:\n{}", failures.len(), cases.len(), failures.join("\n"));
     // Every pair kind in every configuration kind is covered.
     for (i, a) in ["box", "sphere", "cylinder", "convex"].iter().enumerate() {
         for b in &["box", "sphere", "cylinder", "convex"][i..] {
@@ -124,5 +120,5 @@ fn signed_distance_of_every_pair_kind_matches_closed_forms_and_coal() {
             }
         }
     }
-    assert!(vs_closed >= 60 && vs_coal >= 60, "{vs_closed} {vs_coal}");
+    assert!(vs_closed >= 60 && vs_referee >= 60 && coal_inexact <= 3, "{vs_closed} {vs_referee} {coal_inexact}");
 }

@@ -4,7 +4,8 @@
 //! the quadruped's unit cube and sphere OBJ (which its URDF scales into a box and a ball).
 //! Each gives the clearances coal gives reading the same file with assimp (the TIAGo's DAE
 //! and STL are not the same geometry: the DAE reaches 76 mm further along −x); an OBJ cube
-//! scaled by the URDF `scale` gives those of the box primitive it stands for.
+//! scaled by the URDF `scale` gives those of the box primitive it stands for; the Hector
+//! quadrotor's DAE and STL twins (the same geometry) give the same clearances.
 
 use std::path::{Path, PathBuf};
 
@@ -92,4 +93,38 @@ fn obj_meshes_scaled_by_the_urdf_match_their_primitives() {
         let (a, b) = (clearance(sphere, p), clearance(ball, p));
         assert!(a >= b - 1e-9 && a - b < 3e-3, "ball at {p:?}: OBJ sphere {a}, sphere {b}");
     }
+}
+
+/// A vendor robot shipping one mesh as COLLADA and STL: the Hector quadrotor base
+/// (example-robot-data 6.0.0, `hector_description`, BSD), whose URDF draws the DAE and
+/// collides with the STL. The two files are the same geometry written at different
+/// precisions: every vertex of one lies within `gap` of a vertex of the other (measured here:
+/// 1.8e-7 m, the DAE's printed digits), so the convex hulls, and the clearance to a ball at
+/// each of the 28 probe positions, agree to within that (measured: 1.7e-7 m).
+#[test]
+fn dae_twin_of_an_stl_mesh_gives_the_same_clearance() {
+    let dir = meshes().join("hector_description/meshes/quadrotor");
+    let read = |ext: &str| {
+        let path = dir.join(format!("quadrotor_base.{ext}"));
+        let tris = fjm_collision::mesh::read_triangles(&std::fs::read(&path).unwrap(), ext, &path).unwrap();
+        tris.into_iter().flatten().collect::<Vec<[f64; 3]>>()
+    };
+    let (dae, stl) = (read("dae"), read("stl"));
+    let nearest = |p: &[f64; 3], set: &[[f64; 3]]| {
+        set.iter().map(|q| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()).fold(f64::INFINITY, f64::min)
+    };
+    let gap = dae.iter().map(|p| nearest(p, &stl)).chain(stl.iter().map(|p| nearest(p, &dae))).fold(0.0, f64::max);
+    assert!(gap < 2e-7, "the twins differ by {gap} m");
+    let (mut worst, mut contacts) = (0.0f64, 0);
+    for p in probes(0.4) {
+        let geometry = |ext: &str| format!(r#"<mesh filename="package://hector_description/meshes/quadrotor/quadrotor_base.{ext}"/>"#);
+        let (a, b) = (clearance(&geometry("dae"), p), clearance(&geometry("stl"), p));
+        worst = worst.max((a - b).abs());
+        contacts += usize::from(b <= 0.0);
+        assert!((a - b).abs() <= gap + 1e-12, "ball at {p:?}: DAE {a}, STL {b} (vertex gap {gap:.2e})");
+    }
+    assert!((4..28).contains(&contacts), "{contacts} contacts");
+    println!(
+        "Hector quadrotor base, DAE vs STL: vertex gap {gap:.2e} m, largest clearance difference {worst:.2e} m ({contacts} in contact)"
+    );
 }
