@@ -95,9 +95,13 @@ impl CollisionModel {
     /// allocate while no pair is in contact (parry's EPA allocates for the penetration depth
     /// of each pair in contact).
     ///
+    /// Every finite `q` gets a signed clearance for every pair, exact to 1e-9 m: the
+    /// support-function search behind parry's answers cannot fail, so there is no "depth
+    /// unknown" outcome.
+    ///
     /// # Panics
-    /// If `q.len() != nv` or `ws` was built for another model (a different number of
-    /// bodies, shapes or pairs).
+    /// If `q.len() != nv`, an entry of `q` is not finite, or `ws` was built for another model
+    /// (a different number of bodies, shapes or pairs).
     pub fn check(&self, model: &Model<f64>, ws: &mut CollisionWorkspace, q: &[f64]) -> Check {
         assert!(
             ws.body_pose.len() == model.nb() + 1 && ws.shape_pose.len() == self.shapes.len() && ws.pairs == self.n_pairs(),
@@ -109,6 +113,7 @@ impl CollisionModel {
             self.shapes.len(),
             self.n_pairs()
         );
+        assert!(q.iter().all(|x| x.is_finite()), "collision check at a non-finite configuration {q:?}");
         forward_kinematics(model, &mut ws.dynamics, q);
         ws.body_pose[0] = Pose::IDENTITY;
         for i in 0..model.nb() {
