@@ -150,7 +150,7 @@ pub struct RunReport {
     /// The envelopes of every signal (for overlays such as `fjm compare`'s).
     pub trace: PlotTrace,
     /// The samples, thinned to at most [`THINNED_SAMPLES`](crate::run::THINNED_SAMPLES)
-    /// (every 2^j-th; for `report.html`).
+    /// (every 2^j-th; for the replay of `report.html`, whose plots come from `trace`).
     pub record: Record,
     /// Files written (absolute or as given by the output directory).
     pub files: Vec<PathBuf>,
@@ -164,15 +164,6 @@ pub fn metrics_options(sc: &Scenario) -> MetricsOptions {
         reaching_relative_tolerance: sc.metrics.reaching_relative_tolerance,
         settling_band: sc.metrics.settling_band,
     }
-}
-
-/// Builds and runs a scenario without writing anything: the record, the metrics and the
-/// divergence, if any.
-///
-/// # Errors
-/// [`ScenarioError`] when it cannot be built.
-pub fn evaluate(loaded: &LoadedScenario) -> Result<(Record, Metrics, Option<Divergence>, Clock, f64), ScenarioError> {
-    evaluate_with_collision(loaded).map(|e| (e.record, e.metrics, e.divergence, e.clock, e.wall_time_s))
 }
 
 /// Builds and runs a scenario without writing or keeping anything: its metrics and the
@@ -200,7 +191,7 @@ pub fn evaluate_metrics_until(
     Ok((acc.metrics(), outcome.divergence, outcome.interrupted))
 }
 
-/// What [`evaluate_with_collision`] returns.
+/// What [`evaluate`] returns.
 #[derive(Clone, Debug)]
 pub struct Evaluation {
     /// Every control sample computed.
@@ -217,15 +208,16 @@ pub struct Evaluation {
     pub collision: Option<CollisionSummary>,
 }
 
-/// [`evaluate`] with the `[collision]` checks, when the scenario has the section.
+/// Builds and runs a scenario without writing anything: the record, the metrics, the
+/// divergence if any, and the `[collision]` checks when the scenario has the section.
 ///
 /// # Errors
 /// [`ScenarioError`] when it cannot be built.
-pub fn evaluate_with_collision(loaded: &LoadedScenario) -> Result<Evaluation, ScenarioError> {
+pub fn evaluate(loaded: &LoadedScenario) -> Result<Evaluation, ScenarioError> {
     evaluate_built(loaded, loaded.build()?)
 }
 
-/// [`evaluate_with_collision`] on a simulation already built from `loaded`.
+/// [`evaluate`] on a simulation already built from `loaded`.
 fn evaluate_built(loaded: &LoadedScenario, mut sim: Simulation) -> Result<Evaluation, ScenarioError> {
     let mut monitor = loaded.collision_monitor()?;
     let start = Instant::now();
@@ -375,7 +367,7 @@ fn execute_built(loaded: &LoadedScenario, mut sim: Simulation, opts: &ExecuteOpt
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
     if html {
-        crate::html_report::write_run(staging.path(), loaded, crate::html_report::ReportRun::new(&summary, &thinned.record))?;
+        crate::html_report::write_run(staging.path(), loaded, crate::html_report::ReportRun::new(&summary, &thinned.record, &trace))?;
     }
     write_json(&staging.path().join("summary.json"), &summary).map_err(io)?;
     staging.commit().map_err(io)?;
