@@ -45,6 +45,7 @@ pub mod mimic;
 pub mod model;
 pub mod random;
 pub mod spatial;
+mod trig;
 pub mod workspace;
 
 pub use algorithms::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea};

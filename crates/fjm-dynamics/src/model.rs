@@ -133,6 +133,93 @@ pub enum Joint<T: RealField + Copy> {
     Prismatic(Axis<T>),
 }
 
+impl<T: RealField + Copy> Joint<T> {
+    /// Joint transform `X_J(q)` composed with the tree transform `xt = X_T(i)`: `ⁱX_λ(i) = X_J(q_i) X_T(i)`.
+    #[inline(always)]
+    pub fn jcalc(&self, xt: &Transform<T>, q: T) -> Transform<T> {
+        match self {
+            Joint::Revolute(axis) => {
+                let (s, c) = crate::trig::sin_cos(q);
+                let e = &xt.e;
+                // E = R(a, q)ᵀ E_T; rows of E_T mix for coordinate axes.
+                let e_new = match axis {
+                    Axis::X => Matrix3::from_rows(&[e.row(0).into_owned(), e.row(1) * c + e.row(2) * s, e.row(2) * c - e.row(1) * s]),
+                    Axis::Y => Matrix3::from_rows(&[e.row(0) * c - e.row(2) * s, e.row(1).into_owned(), e.row(2) * c + e.row(0) * s]),
+                    Axis::Z => Matrix3::from_rows(&[e.row(0) * c + e.row(1) * s, e.row(1) * c - e.row(0) * s, e.row(2).into_owned()]),
+                    Axis::General(a) => axis_angle(a, q).tr_mul(e),
+                };
+                Transform { e: e_new, r: xt.r }
+            }
+            Joint::Prismatic(axis) => {
+                let a = axis.vector();
+                Transform { e: xt.e, r: xt.r + xt.e.tr_mul(&(a * q)) }
+            }
+        }
+    }
+
+    /// `S_iᵀ f`: a component pick for the coordinate axes. Does not allocate.
+    #[inline(always)]
+    pub(crate) fn s_dot(&self, f: &Force<T>) -> T {
+        match self {
+            Joint::Revolute(a) => axis_dot(a, &f.n),
+            Joint::Prismatic(a) => axis_dot(a, &f.f),
+        }
+    }
+
+    /// `S_i x`.
+    #[inline(always)]
+    pub(crate) fn s_scale(&self, x: T) -> Motion<T> {
+        match self {
+            Joint::Revolute(a) => Motion { w: axis_scale(a, x), v: Vector3::zeros() },
+            Joint::Prismatic(a) => Motion { w: Vector3::zeros(), v: axis_scale(a, x) },
+        }
+    }
+
+    /// `m ×ₘ (S_i x)`.
+    #[inline(always)]
+    pub(crate) fn cross_s(&self, m: &Motion<T>, x: T) -> Motion<T> {
+        match self {
+            // [ω; v] ×ₘ [a x; 0] = [ω × a x; v × a x]
+            Joint::Revolute(a) => Motion { w: cross_axis(&m.w, a, x), v: cross_axis(&m.v, a, x) },
+            // [ω; v] ×ₘ [0; a x] = [0; ω × a x]
+            Joint::Prismatic(a) => Motion { w: Vector3::zeros(), v: cross_axis(&m.w, a, x) },
+        }
+    }
+
+    /// `I S_i` for a rigid-body inertia: `[Ī a; −h × a]` (revolute) or `[h × a; m a]` (prismatic).
+    #[inline(always)]
+    pub(crate) fn inertia_s(&self, inertia: &RigidInertia<T>) -> Force<T> {
+        match self {
+            Joint::Revolute(a) => Force { n: axis_column(a, &inertia.i), f: -cross_axis(&inertia.h, a, T::one()) },
+            Joint::Prismatic(a) => Force { n: cross_axis(&inertia.h, a, T::one()), f: axis_scale(a, inertia.m) },
+        }
+    }
+
+    /// `X⁻¹ S_i` for `x = ⁱX_A`: the motion subspace in A coordinates,
+    /// `[Eᵀa; r × Eᵀa]` (revolute) or `[0; Eᵀa]` (prismatic).
+    #[inline(always)]
+    pub(crate) fn s_to_parent(&self, x: &Transform<T>) -> Motion<T> {
+        match self {
+            Joint::Revolute(a) => {
+                let w = axis_row(a, &x.e);
+                Motion { w, v: x.r.cross(&w) }
+            }
+            Joint::Prismatic(a) => Motion { w: Vector3::zeros(), v: axis_row(a, &x.e) },
+        }
+    }
+
+    /// `Iᴬ S_i`: a column of `Iᴬ` for the coordinate axes.
+    #[inline(always)]
+    pub(crate) fn articulated_s(&self, ia: &ArticulatedInertia<T>) -> Force<T> {
+        match self {
+            // [A B; Bᵀ C] [a; 0] = [A a; Bᵀ a]
+            Joint::Revolute(a) => Force { n: axis_column(a, &ia.a), f: axis_row(a, &ia.b) },
+            // [A B; Bᵀ C] [0; a] = [B a; C a]
+            Joint::Prismatic(a) => Force { n: axis_column(a, &ia.b), f: axis_column(a, &ia.c) },
+        }
+    }
+}
+
 /// Joint limits as given in the robot description (informative: the dynamics ignores them).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointLimits {
@@ -663,87 +750,43 @@ impl<T: RealField + Copy> Model<T> {
     /// Joint transform `X_J(q)` composed with the tree transform: `ⁱX_λ(i) = X_J(q_i) X_T(i)`.
     #[inline(always)]
     pub fn jcalc(&self, i: usize, q: T) -> Transform<T> {
-        let xt = &self.x_tree[i];
-        match &self.joint[i] {
-            Joint::Revolute(axis) => {
-                let (s, c) = q.sin_cos();
-                let e = &xt.e;
-                // E = R(a, q)ᵀ E_T; rows of E_T mix for coordinate axes.
-                let e_new = match axis {
-                    Axis::X => Matrix3::from_rows(&[e.row(0).into_owned(), e.row(1) * c + e.row(2) * s, e.row(2) * c - e.row(1) * s]),
-                    Axis::Y => Matrix3::from_rows(&[e.row(0) * c - e.row(2) * s, e.row(1).into_owned(), e.row(2) * c + e.row(0) * s]),
-                    Axis::Z => Matrix3::from_rows(&[e.row(0) * c + e.row(1) * s, e.row(1) * c - e.row(0) * s, e.row(2).into_owned()]),
-                    Axis::General(a) => axis_angle(a, q).tr_mul(e),
-                };
-                Transform { e: e_new, r: xt.r }
-            }
-            Joint::Prismatic(axis) => {
-                let a = axis.vector();
-                Transform { e: xt.e, r: xt.r + xt.e.tr_mul(&(a * q)) }
-            }
-        }
+        self.joint[i].jcalc(&self.x_tree[i], q)
     }
 
-    /// `S_iᵀ f`: a component pick for the coordinate axes. Does not allocate.
+    /// `S_iᵀ f`.
     #[inline(always)]
     pub(crate) fn s_dot(&self, i: usize, f: &Force<T>) -> T {
-        match &self.joint[i] {
-            Joint::Revolute(a) => axis_dot(a, &f.n),
-            Joint::Prismatic(a) => axis_dot(a, &f.f),
-        }
+        self.joint[i].s_dot(f)
     }
 
     /// `S_i x`.
     #[inline(always)]
     pub(crate) fn s_scale(&self, i: usize, x: T) -> Motion<T> {
-        match &self.joint[i] {
-            Joint::Revolute(a) => Motion { w: axis_scale(a, x), v: Vector3::zeros() },
-            Joint::Prismatic(a) => Motion { w: Vector3::zeros(), v: axis_scale(a, x) },
-        }
+        self.joint[i].s_scale(x)
     }
 
     /// `m ×ₘ (S_i x)`.
     #[inline(always)]
     pub(crate) fn cross_s(&self, i: usize, m: &Motion<T>, x: T) -> Motion<T> {
-        match &self.joint[i] {
-            // [ω; v] ×ₘ [a x; 0] = [ω × a x; v × a x]
-            Joint::Revolute(a) => Motion { w: cross_axis(&m.w, a, x), v: cross_axis(&m.v, a, x) },
-            // [ω; v] ×ₘ [0; a x] = [0; ω × a x]
-            Joint::Prismatic(a) => Motion { w: Vector3::zeros(), v: cross_axis(&m.w, a, x) },
-        }
+        self.joint[i].cross_s(m, x)
     }
 
-    /// `I S_i` for a rigid-body inertia: `[Ī a; −h × a]` (revolute) or `[h × a; m a]` (prismatic).
+    /// `I S_i` for a rigid-body inertia.
     #[inline(always)]
     pub(crate) fn inertia_s(&self, i: usize, inertia: &RigidInertia<T>) -> Force<T> {
-        match &self.joint[i] {
-            Joint::Revolute(a) => Force { n: axis_column(a, &inertia.i), f: -cross_axis(&inertia.h, a, T::one()) },
-            Joint::Prismatic(a) => Force { n: cross_axis(&inertia.h, a, T::one()), f: axis_scale(a, inertia.m) },
-        }
+        self.joint[i].inertia_s(inertia)
     }
 
-    /// `X⁻¹ S_i` for `x = ⁱX_A`: the motion subspace in A coordinates,
-    /// `[Eᵀa; r × Eᵀa]` (revolute) or `[0; Eᵀa]` (prismatic).
+    /// `X⁻¹ S_i` for `x = ⁱX_A`.
     #[inline(always)]
     pub(crate) fn s_to_parent(&self, i: usize, x: &Transform<T>) -> Motion<T> {
-        match &self.joint[i] {
-            Joint::Revolute(a) => {
-                let w = axis_row(a, &x.e);
-                Motion { w, v: x.r.cross(&w) }
-            }
-            Joint::Prismatic(a) => Motion { w: Vector3::zeros(), v: axis_row(a, &x.e) },
-        }
+        self.joint[i].s_to_parent(x)
     }
 
-    /// `Iᴬ S_i`: a column of `Iᴬ` for the coordinate axes.
+    /// `Iᴬ S_i`.
     #[inline(always)]
     pub(crate) fn articulated_s(&self, i: usize, ia: &ArticulatedInertia<T>) -> Force<T> {
-        match &self.joint[i] {
-            // [A B; Bᵀ C] [a; 0] = [A a; Bᵀ a]
-            Joint::Revolute(a) => Force { n: axis_column(a, &ia.a), f: axis_row(a, &ia.b) },
-            // [A B; Bᵀ C] [0; a] = [B a; C a]
-            Joint::Prismatic(a) => Force { n: axis_column(a, &ia.b), f: axis_column(a, &ia.c) },
-        }
+        self.joint[i].articulated_s(ia)
     }
 
     fn check_moving_mass(&self) -> Result<(), ModelError> {

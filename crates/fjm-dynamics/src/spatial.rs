@@ -425,7 +425,7 @@ impl RigidInertia<f64> {
 /// Rotation matrix about a unit axis by `angle` (Rodrigues): `R = 1 + sin θ [a]× + (1 − cos θ) [a]×²`.
 #[inline(always)]
 pub fn axis_angle<T: RealField + Copy>(axis: &Vector3<T>, angle: T) -> Matrix3<T> {
-    let (s, c) = angle.sin_cos();
+    let (s, c) = crate::trig::sin_cos(angle);
     let ax = skew(axis);
     Matrix3::identity() + ax * s + ax * ax * (T::one() - c)
 }

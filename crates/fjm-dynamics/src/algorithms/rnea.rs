@@ -19,34 +19,41 @@ pub(crate) fn rnea_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspac
     check_len("qdd", qdd, nb);
     check_len("tau", tau, nb);
     let a_grav = base_acceleration(model);
+    // Slices of length nb: the indices below need no bounds checks (parent(i) < i).
+    let (parent, inertia, joint, x_tree) = (&model.parent[..nb], &model.inertia[..nb], &model.joint[..nb], &model.x_tree[..nb]);
+    let (xup, v, a, f) = (&mut ws.xup[..nb], &mut ws.v[..nb], &mut ws.a[..nb], &mut ws.f[..nb]);
+    let (q, qd, qdd, tau) = (&q[..nb], &qd[..nb], &qdd[..nb], &mut tau[..nb]);
     for i in 0..nb {
-        ws.xup[i] = model.jcalc(i, q[i]);
+        let ji = &joint[i];
+        let x = ji.jcalc(&x_tree[i], q[i]);
+        xup[i] = x;
         // v_J = S_i q̇_i
-        let vj = model.s_scale(i, qd[i]);
-        match model.parent[i] {
-            None => {
-                ws.v[i] = vj;
-                // a_i = ⁱX_0 (−a_g) + S_i q̈_i
-                ws.a[i] = ws.xup[i].apply_motion(&a_grav) + model.s_scale(i, qdd[i]);
-            }
+        let vj = ji.s_scale(qd[i]);
+        let (vi, ai) = match parent[i] {
+            // a_i = ⁱX_0 (−a_g) + S_i q̈_i
+            None => (vj, x.apply_motion(&a_grav) + ji.s_scale(qdd[i])),
             Some(p) => {
+                assert!(p < i);
                 // v_i = ⁱX_λ v_λ + v_J
-                ws.v[i] = ws.xup[i].apply_motion(&ws.v[p]) + vj;
+                let vi = x.apply_motion(&v[p]) + vj;
                 // a_i = ⁱX_λ a_λ + S_i q̈_i + v_i ×ₘ v_J
-                ws.a[i] = ws.xup[i].apply_motion(&ws.a[p]) + model.s_scale(i, qdd[i]) + model.cross_s(i, &ws.v[i], qd[i]);
+                (vi, x.apply_motion(&a[p]) + ji.s_scale(qdd[i]) + ji.cross_s(&vi, qd[i]))
             }
-        }
-        let inertia = &model.inertia[i];
+        };
+        v[i] = vi;
+        a[i] = ai;
+        let inertia = &inertia[i];
         // f_i = I_i a_i + v_i ×* I_i v_i
-        ws.f[i] = inertia.mul_motion(&ws.a[i]) + ws.v[i].cross_force(&inertia.mul_motion(&ws.v[i]));
+        f[i] = inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi));
     }
     for i in (0..nb).rev() {
         // τ_i = S_iᵀ f_i
-        tau[i] = model.s_dot(i, &ws.f[i]);
-        if let Some(p) = model.parent[i] {
+        let fi = f[i];
+        tau[i] = joint[i].s_dot(&fi);
+        if let Some(p) = parent[i] {
+            assert!(p < i);
             // f_λ += ⁱX_λᵀ f_i
-            let fp = ws.xup[i].tr_apply_force(&ws.f[i]);
-            ws.f[p] += fp;
+            f[p] += xup[i].tr_apply_force(&fi);
         }
     }
 }
