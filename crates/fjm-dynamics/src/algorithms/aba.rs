@@ -4,7 +4,7 @@ use nalgebra::RealField;
 
 use super::{base_acceleration, check_len};
 use crate::model::Model;
-use crate::spatial::ArticulatedInertia;
+use crate::spatial::{ArticulatedInertia, Motion};
 use crate::workspace::Workspace;
 
 /// Forward dynamics `q̈ = D(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))`. Does not allocate.
@@ -18,59 +18,72 @@ pub(crate) fn aba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace
     check_len("qd", qd, nb);
     check_len("tau", tau, nb);
     check_len("qdd", qdd, nb);
+    // Slices of length nb: the indices below need no bounds checks (parent(i) < i).
+    let (parent, inertia, joint, x_tree) = (&model.parent[..nb], &model.inertia[..nb], &model.joint[..nb], &model.x_tree[..nb]);
+    let (xup, v, c, a) = (&mut ws.xup[..nb], &mut ws.v[..nb], &mut ws.c[..nb], &mut ws.a[..nb]);
+    let (ias, pas, us, ds, uus) = (&mut ws.ia[..nb], &mut ws.pa[..nb], &mut ws.u[..nb], &mut ws.d[..nb], &mut ws.uu[..nb]);
+    let (q, qd, tau, qdd) = (&q[..nb], &qd[..nb], &tau[..nb], &mut qdd[..nb]);
     // Pass 1: velocities, velocity products, rigid inertias and bias forces.
     for i in 0..nb {
-        ws.xup[i] = model.jcalc(i, q[i]);
-        let vj = model.s_scale(i, qd[i]);
-        match model.parent[i] {
-            None => {
-                ws.v[i] = vj;
-                ws.c[i] = crate::spatial::Motion::zero();
-            }
+        let ji = &joint[i];
+        let x = ji.jcalc(&x_tree[i], q[i]);
+        xup[i] = x;
+        let vj = ji.s_scale(qd[i]);
+        let (vi, ci) = match parent[i] {
+            None => (vj, Motion::zero()),
             Some(p) => {
+                assert!(p < i);
                 // v_i = ⁱX_λ v_λ + v_J;  c_i = v_i ×ₘ v_J
-                ws.v[i] = ws.xup[i].apply_motion(&ws.v[p]) + vj;
-                ws.c[i] = model.cross_s(i, &ws.v[i], qd[i]);
+                let vi = x.apply_motion(&v[p]) + vj;
+                (vi, ji.cross_s(&vi, qd[i]))
             }
-        }
-        let inertia = &model.inertia[i];
+        };
+        v[i] = vi;
+        c[i] = ci;
+        let inertia = &inertia[i];
         // I^A_i = I_i;  p^A_i = v_i ×* I_i v_i
-        ws.ia[i] = ArticulatedInertia::from_rigid(inertia);
-        ws.pa[i] = ws.v[i].cross_force(&inertia.mul_motion(&ws.v[i]));
+        ias[i] = ArticulatedInertia::from_rigid(inertia);
+        pas[i] = vi.cross_force(&inertia.mul_motion(&vi));
     }
     // Pass 2: articulated inertias, tip to base.
     for i in (0..nb).rev() {
+        let ji = &joint[i];
         // U_i = I^A_i S_i;  d_i = S_iᵀ U_i;  u_i = τ_i − S_iᵀ p^A_i
-        let u = model.articulated_s(i, &ws.ia[i]);
-        let d = model.s_dot(i, &u);
-        let uu = tau[i] - model.s_dot(i, &ws.pa[i]);
-        ws.u[i] = u;
-        ws.d[i] = d;
-        ws.uu[i] = uu;
-        if let Some(p) = model.parent[i] {
+        let ia_i = ias[i];
+        let pa_i = pas[i];
+        let u = ji.articulated_s(&ia_i);
+        let d = ji.s_dot(&u);
+        let uu = tau[i] - ji.s_dot(&pa_i);
+        us[i] = u;
+        ds[i] = d;
+        uus[i] = uu;
+        if let Some(p) = parent[i] {
+            assert!(p < i);
             let d_inv = T::one() / d;
             // I^a = I^A_i − U_i U_iᵀ / d_i;  p^a = p^A_i + I^a c_i + U_i u_i / d_i
-            let ia = ws.ia[i].sub_rank_one(&u, d_inv);
-            let pa = ws.pa[i] + ia.mul_motion(&ws.c[i]) + u.scale(uu * d_inv);
+            let ia = ia_i.sub_rank_one(&u, d_inv);
+            let pa = pa_i + ia.mul_motion(&c[i]) + u.scale(uu * d_inv);
             // I^A_λ += ⁱX_λᵀ I^a ⁱX_λ;  p^A_λ += ⁱX_λᵀ p^a
-            let ia_p = ia.transform_to_parent(&ws.xup[i]);
-            ws.ia[p].add_assign(&ia_p);
-            let pa_p = ws.xup[i].tr_apply_force(&pa);
-            ws.pa[p] += pa_p;
+            let x = &xup[i];
+            ias[p].add_assign(&ia.transform_to_parent(x));
+            pas[p] += x.tr_apply_force(&pa);
         }
     }
     // Pass 3: accelerations, base to tip.
     let a_grav = base_acceleration(model);
     for i in 0..nb {
         // a' = ⁱX_λ a_λ + c_i
-        let a_parent = match model.parent[i] {
+        let a_parent = match parent[i] {
             None => a_grav,
-            Some(p) => ws.a[p],
+            Some(p) => {
+                assert!(p < i);
+                a[p]
+            }
         };
-        let a1 = ws.xup[i].apply_motion(&a_parent) + ws.c[i];
+        let a1 = xup[i].apply_motion(&a_parent) + c[i];
         // q̈_i = (u_i − U_iᵀ a') / d_i;  a_i = a' + S_i q̈_i
-        let qddi = (ws.uu[i] - a1.dot(&ws.u[i])) / ws.d[i];
+        let qddi = (uus[i] - a1.dot(&us[i])) / ds[i];
         qdd[i] = qddi;
-        ws.a[i] = a1 + model.s_scale(i, qddi);
+        a[i] = a1 + joint[i].s_scale(qddi);
     }
 }

@@ -15,32 +15,45 @@ pub(crate) fn crba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspac
     let nb = model.nb;
     check_len("q", q, nb);
     assert_eq!(d.shape(), (nb, nb), "mass matrix: expected {nb} x {nb}, got {:?}", d.shape());
+    // Slices of length nb: the indices below need no bounds checks (parent(i) < i, and the
+    // subtree of i is i..subtree_end[i] ⊆ i..nb).
+    let (parent, joint, x_tree, subtree_end) = (&model.parent[..nb], &model.joint[..nb], &model.x_tree[..nb], &model.subtree_end[..nb]);
+    let (xup, ic, f) = (&mut ws.xup[..nb], &mut ws.ic[..nb], &mut ws.f[..nb]);
+    let q = &q[..nb];
     for i in 0..nb {
-        ws.xup[i] = model.jcalc(i, q[i]);
-        // I^c_i = I_i
-        ws.ic[i] = model.inertia[i];
+        xup[i] = joint[i].jcalc(&x_tree[i], q[i]);
     }
-    d.fill(T::zero());
+    // I^c_i = I_i
+    ic.copy_from_slice(&model.inertia[..nb]);
+    // Column-major nb × nb; entries of bodies on different branches stay zero.
+    let dm = d.as_mut_slice();
+    dm.fill(T::zero());
+    let dm = &mut dm[..nb * nb];
     // Tip to base, Pinocchio-style: when body i is reached its composite inertia is complete,
     // and F_j (j in the subtree of i, j ≥ i) has been carried into body i's coordinates.
     for i in (0..nb).rev() {
+        let ji = &joint[i];
         // F_i = I^c_i S_i
-        ws.f[i] = model.inertia_s(i, &ws.ic[i]);
-        let end = model.subtree_end[i];
-        for j in i..end {
-            // D_ij = D_ji = S_iᵀ F_j
-            let dij = model.s_dot(i, &ws.f[j]);
-            d[(i, j)] = dij;
-            d[(j, i)] = dij;
+        let ici = ic[i];
+        f[i] = ji.inertia_s(&ici);
+        let end = subtree_end[i];
+        assert!(i < end && end <= nb);
+        let fs = &mut f[i..end];
+        // D_ij = D_ji = S_iᵀ F_j: row i and column i from the diagonal on.
+        for (k, fj) in fs.iter().enumerate() {
+            let dij = ji.s_dot(fj);
+            dm[i * nb + i + k] = dij;
+            dm[(i + k) * nb + i] = dij;
         }
-        if let Some(p) = model.parent[i] {
-            let x = ws.xup[i];
+        if let Some(p) = parent[i] {
+            assert!(p < i);
+            let x = xup[i];
             // I^c_λ += ⁱX_λᵀ I^c_i ⁱX_λ
-            let t = ws.ic[i].transform_to_parent(&x);
-            ws.ic[p] = ws.ic[p].add(&t);
+            let t = ici.transform_to_parent(&x);
+            ic[p] = ic[p].add(&t);
             // F_j = ⁱX_λᵀ F_j for the whole subtree (one transform, kept in registers)
-            for f in &mut ws.f[i..end] {
-                *f = x.tr_apply_force(f);
+            for fj in fs.iter_mut() {
+                *fj = x.tr_apply_force(fj);
             }
         }
     }
