@@ -4,6 +4,8 @@
 #
 #   scripts/bench_peers.sh [ROBOT ...]        (default: ur5 panda planar2)
 #
+# scripts/count_peers.sh gives instruction counts (callgrind) of the same calls: load-proof.
+#
 # Needs: `pip install pin cmeel-eigen cmeel-urdfdom-headers` (Pinocchio 4.x with its
 # headers), g++. Check `uptime` first: timings are only meaningful on a quiet machine.
 #
@@ -75,12 +77,13 @@ for robot in "${ROBOTS[@]}"; do
 done
 
 # SKIP_BUILD=1: time the binaries already built (e.g. while the workspace is mid-edit).
+# SKIP_DYNIBO=1: leave dynibo out (neither built nor timed). BUILDS="generic": one build only.
 if [ -z "${SKIP_BUILD:-}" ]; then
   echo "building fjm (profiling = release with symbols, and target-cpu=native in target/native)" >&2
   cargo build --profile profiling -q --bin fjm
   RUSTFLAGS="-C target-cpu=native" cargo build --profile profiling -q --bin fjm --target-dir target/native
-  echo "building dynibo peer (release, generic and native)" >&2
-  (cd benches/peers-dynibo && cargo build --release -q --target-dir "$ROOT/target/peers-dynibo" \
+  [ -n "${SKIP_DYNIBO:-}" ] || echo "building dynibo peer (release, generic and native)" >&2
+  [ -n "${SKIP_DYNIBO:-}" ] || (cd benches/peers-dynibo && cargo build --release -q --target-dir "$ROOT/target/peers-dynibo" \
     && RUSTFLAGS="-C target-cpu=native" cargo build --release -q --target-dir "$ROOT/target/peers-dynibo-native")
 fi
 
@@ -101,6 +104,7 @@ for robot in "${ROBOTS[@]}"; do
     if [ $build = generic ]; then pin_model=$urdf; else pin_model=$OUT/$robot.pinocchio.txt; fi
     "$OUT/bench_pinocchio_$build" "$pin_model" "$states" "$BATCHES" \
       | python3 -c "import json,sys; d=json.load(sys.stdin); d.update(build='$build', robot='$robot'); print(json.dumps(d))" >> "$RES"
+    [ -n "${SKIP_DYNIBO:-}" ] && continue
     if [ $build = generic ]; then dy=$ROOT/target/peers-dynibo/release/peers-dynibo; else dy=$ROOT/target/peers-dynibo-native/release/peers-dynibo; fi
     "$dy" "$urdf" "$states" "$BATCHES" \
       | python3 -c "import json,sys; d=json.load(sys.stdin); d.update(build='$build', robot='$robot'); print(json.dumps(d))" >> "$RES"

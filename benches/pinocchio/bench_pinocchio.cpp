@@ -30,6 +30,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -156,6 +157,23 @@ int main(int argc, char ** argv) {
   std::fprintf(stderr, "pinocchio vs fjm at state 0: max |Δτ| %.2e, |Δq̈| %.2e, |Δg| %.2e, |ΔM| %.2e\n", e_rnea, e_aba, e_g, e_m);
 
   const size_t n = q.size();
+  // BENCH_ONLY=<name>: run that one call only (1 + BATCHES passes, no timing output), for
+  // instruction counts with callgrind (scripts/count_peers.sh): rnea, crba_local,
+  // crba_world, aba_local, aba_world.
+  if (const char * only = std::getenv("BENCH_ONLY")) {
+    const std::string o = only;
+    for (int b = 0; b <= batches; ++b)
+      for (size_t k = 0; k < n; ++k) {
+        if (o == "rnea") escape(pin::rnea(model, data, q[k], v[k], a[k]));
+        else if (o == "crba_local") escape(pin::crba(model, data, q[k], pin::Convention::LOCAL));
+        else if (o == "crba_world") escape(pin::crba(model, data, q[k], pin::Convention::WORLD));
+        else if (o == "aba_local") escape(pin::aba(model, data, q[k], v[k], a[k], pin::Convention::LOCAL));
+        else if (o == "aba_world") escape(pin::aba(model, data, q[k], v[k], a[k], pin::Convention::WORLD));
+        else throw std::runtime_error("BENCH_ONLY: unknown call " + o);
+      }
+    std::printf("{\"only\": \"%s\"}\n", only);
+    return 0;
+  }
   double t_rnea = median_ns(n, batches, [&](size_t k) { escape(pin::rnea(model, data, q[k], v[k], a[k])); });
   double t_crba_local = median_ns(n, batches, [&](size_t k) { escape(pin::crba(model, data, q[k], pin::Convention::LOCAL)); });
   double t_crba_world = median_ns(n, batches, [&](size_t k) { escape(pin::crba(model, data, q[k], pin::Convention::WORLD)); });

@@ -771,22 +771,10 @@ impl<T: RealField + Copy> Model<T> {
         self.joint[i].cross_s(m, x)
     }
 
-    /// `I S_i` for a rigid-body inertia.
-    #[inline(always)]
-    pub(crate) fn inertia_s(&self, i: usize, inertia: &RigidInertia<T>) -> Force<T> {
-        self.joint[i].inertia_s(inertia)
-    }
-
     /// `X⁻¹ S_i` for `x = ⁱX_A`.
     #[inline(always)]
     pub(crate) fn s_to_parent(&self, i: usize, x: &Transform<T>) -> Motion<T> {
         self.joint[i].s_to_parent(x)
-    }
-
-    /// `Iᴬ S_i`.
-    #[inline(always)]
-    pub(crate) fn articulated_s(&self, i: usize, ia: &ArticulatedInertia<T>) -> Force<T> {
-        self.joint[i].articulated_s(ia)
     }
 
     fn check_moving_mass(&self) -> Result<(), ModelError> {

@@ -5,8 +5,11 @@
 //!
 //! ```text
 //! cargo build --profile profiling -p fjm-urdf --example kernel_count
-//! target/profiling/examples/kernel_count ROBOT.urdf STATES ALGORITHM PASSES
+//! target/profiling/examples/kernel_count ROBOT.urdf STATES ALGORITHM PASSES [time]
 //! ```
+//!
+//! With `time`: one untimed pass, then `PASSES` timed passes, and the median over the passes
+//! of (pass time / states) in ns per call is printed — `fjm bench`'s method for one call.
 //!
 //! ALGORITHM: rnea, crba, aba, coriolis_matrix, gravity. STATES: the file
 //! `fjm bench ROBOT.urdf --dump-states STATES` writes (header `fjm-states nv count`, a
@@ -42,8 +45,9 @@ fn read_states(path: &str, nv: usize) -> Result<Vec<[Vec<f64>; 3]>, String> {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().collect();
-    if args.len() != 5 {
-        eprintln!("usage: kernel_count ROBOT.urdf STATES ALGORITHM PASSES");
+    let timed = args.len() == 6 && args[5] == "time";
+    if args.len() != 5 && !timed {
+        eprintln!("usage: kernel_count ROBOT.urdf STATES ALGORITHM PASSES [time]");
         return ExitCode::from(2);
     }
     let robot = match fjm_urdf::load_urdf(Path::new(&args[1])) {
@@ -70,7 +74,7 @@ fn main() -> ExitCode {
     let mut out = vec![0.0; n];
     let mut mat = DMatrix::zeros(n, n);
     let mut sum = 0.0;
-    for _ in 0..passes {
+    let mut pass = |sum: &mut f64| -> Result<(), String> {
         for [q, qd, qdd] in &states {
             match args[3].as_str() {
                 "rnea" => rnea(model, &mut ws, black_box(q), black_box(qd), black_box(qdd), black_box(&mut out)),
@@ -78,13 +82,28 @@ fn main() -> ExitCode {
                 "aba" => aba(model, &mut ws, black_box(q), black_box(qd), black_box(qdd), black_box(&mut out)),
                 "coriolis_matrix" => coriolis_matrix(model, &mut ws, black_box(q), black_box(qd), black_box(&mut mat)),
                 "gravity" => gravity(model, &mut ws, black_box(q), black_box(&mut out)),
-                other => {
-                    eprintln!("unknown algorithm `{other}`");
-                    return ExitCode::from(2);
-                }
+                other => return Err(format!("unknown algorithm `{other}`")),
             }
-            sum += out[0] + mat[(0, 0)];
+            *sum += out[0] + mat[(0, 0)];
         }
+        Ok(())
+    };
+    let mut times = Vec::with_capacity(passes);
+    for k in 0..passes + usize::from(timed) {
+        let t0 = std::time::Instant::now();
+        if let Err(e) = pass(&mut sum) {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+        if timed && k > 0 {
+            times.push(t0.elapsed().as_secs_f64() * 1e9 / states.len() as f64);
+        }
+    }
+    if timed {
+        times.sort_by(f64::total_cmp);
+        let m = times.len() / 2;
+        let median = if times.len() % 2 == 1 { times[m] } else { 0.5 * (times[m - 1] + times[m]) };
+        println!("{} ns per call (median of {} passes)", median, times.len());
     }
     println!("checksum {sum:e}");
     ExitCode::SUCCESS

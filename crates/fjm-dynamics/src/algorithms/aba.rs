@@ -4,7 +4,7 @@ use nalgebra::RealField;
 
 use super::{base_acceleration, check_len};
 use crate::model::Model;
-use crate::spatial::{ArticulatedInertia, Motion};
+use crate::spatial::{ArticulatedInertia, Force, Motion};
 use crate::workspace::Workspace;
 
 /// Forward dynamics `q̈ = D(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))`. Does not allocate.
@@ -30,7 +30,11 @@ pub(crate) fn aba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace
         xup[i] = x;
         let vj = ji.s_scale(qd[i]);
         let (vi, ci) = match parent[i] {
-            None => (vj, Motion::zero()),
+            None => {
+                // The children's parts of U_i collect here (pass 2).
+                us[i] = Force::zero();
+                (vj, Motion::zero())
+            }
             Some(p) => {
                 assert!(p < i);
                 // v_i = ⁱX_λ v_λ + v_J;  c_i = v_i ×ₘ v_J
@@ -45,13 +49,19 @@ pub(crate) fn aba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace
         ias[i] = ArticulatedInertia::from_rigid(inertia);
         pas[i] = vi.cross_force(&inertia.mul_motion(&vi));
     }
-    // Pass 2: articulated inertias, tip to base.
+    // Pass 2: articulated inertias, tip to base. A root body r (no parent) needs only
+    // U_r = I^A_r S_r, so a child i of r adds ⁱX_rᵀ I^a (ⁱX_r S_r) to U_r instead of its
+    // transformed articulated inertia to I^A_r (a motion transform, an inertia product and a
+    // force transform instead of a 6×6 congruence).
     for i in (0..nb).rev() {
         let ji = &joint[i];
         // U_i = I^A_i S_i;  d_i = S_iᵀ U_i;  u_i = τ_i − S_iᵀ p^A_i
         let ia_i = ias[i];
         let pa_i = pas[i];
-        let u = ji.articulated_s(&ia_i);
+        let u = match parent[i] {
+            Some(_) => ji.articulated_s(&ia_i),
+            None => us[i] + ji.articulated_s(&ia_i),
+        };
         let d = ji.s_dot(&u);
         let uu = tau[i] - ji.s_dot(&pa_i);
         us[i] = u;
@@ -65,7 +75,12 @@ pub(crate) fn aba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace
             let pa = pa_i + ia.mul_motion(&c[i]) + u.scale(uu * d_inv);
             // I^A_λ += ⁱX_λᵀ I^a ⁱX_λ;  p^A_λ += ⁱX_λᵀ p^a
             let x = &xup[i];
-            ias[p].add_assign(&ia.transform_to_parent(x));
+            if parent[p].is_none() {
+                let m = x.apply_motion(&joint[p].s_scale(T::one()));
+                us[p] += x.tr_apply_force(&ia.mul_motion(&m));
+            } else {
+                ias[p].add_assign(&ia.transform_to_parent(x));
+            }
             pas[p] += x.tr_apply_force(&pa);
         }
     }

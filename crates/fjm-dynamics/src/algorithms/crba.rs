@@ -31,10 +31,20 @@ pub(crate) fn crba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspac
     let dm = &mut dm[..nb * nb];
     // Tip to base, Pinocchio-style: when body i is reached its composite inertia is complete,
     // and F_j (j in the subtree of i, j ≥ i) has been carried into body i's coordinates.
+    // A root body r (no parent) needs only its row, D_rj = S_rᵀ ʳX_iᵀ F_j = (ⁱX_r S_r)ᵀ F_j for
+    // a child i of r: one motion transform per child and a dot product per column instead of
+    // a force transform per column, and D_rr = S_rᵀ I_r S_r + Σ_i (ⁱX_r S_r)ᵀ I^c_i (ⁱX_r S_r)
+    // instead of the composite inertia of r.
     for i in (0..nb).rev() {
         let ji = &joint[i];
-        // F_i = I^c_i S_i
         let ici = ic[i];
+        let Some(p) = parent[i] else {
+            // D_ii (root) = S_iᵀ I_i S_i + the children's terms already in place.
+            dm[i * nb + i] += ji.s_dot(&ji.inertia_s(&ici));
+            continue;
+        };
+        assert!(p < i);
+        // F_i = I^c_i S_i
         f[i] = ji.inertia_s(&ici);
         let end = subtree_end[i];
         assert!(i < end && end <= nb);
@@ -45,9 +55,17 @@ pub(crate) fn crba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspac
             dm[i * nb + i + k] = dij;
             dm[(i + k) * nb + i] = dij;
         }
-        if let Some(p) = parent[i] {
-            assert!(p < i);
-            let x = xup[i];
+        let x = xup[i];
+        if parent[p].is_none() {
+            // m = ⁱX_p S_p
+            let m = x.apply_motion(&joint[p].s_scale(T::one()));
+            for (k, fj) in fs.iter().enumerate() {
+                let dpj = m.dot(fj);
+                dm[p * nb + i + k] = dpj;
+                dm[(i + k) * nb + p] = dpj;
+            }
+            dm[p * nb + p] += m.dot(&ici.mul_motion(&m));
+        } else {
             // I^c_λ += ⁱX_λᵀ I^c_i ⁱX_λ
             let t = ici.transform_to_parent(&x);
             ic[p] = ic[p].add(&t);
