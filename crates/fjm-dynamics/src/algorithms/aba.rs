@@ -24,10 +24,13 @@ pub(crate) fn aba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace
     let (ias, pas, us, ds, uus) = (&mut ws.ia[..nb], &mut ws.pa[..nb], &mut ws.u[..nb], &mut ws.d[..nb], &mut ws.uu[..nb]);
     let (q, qd, tau, qdd) = (&q[..nb], &qd[..nb], &tau[..nb], &mut qdd[..nb]);
     // Pass 1: velocities, velocity products, rigid inertias and bias forces.
+    // The joint transforms first: independent of each other, they overlap in the pipeline.
+    for i in 0..nb {
+        xup[i] = joint[i].jcalc(&x_tree[i], q[i]);
+    }
     for i in 0..nb {
         let ji = &joint[i];
-        let x = ji.jcalc(&x_tree[i], q[i]);
-        xup[i] = x;
+        let x = xup[i];
         let vj = ji.s_scale(qd[i]);
         let (vi, ci) = match parent[i] {
             None => {

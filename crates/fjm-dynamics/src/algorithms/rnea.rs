@@ -23,10 +23,13 @@ pub(crate) fn rnea_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspac
     let (parent, inertia, joint, x_tree) = (&model.parent[..nb], &model.inertia[..nb], &model.joint[..nb], &model.x_tree[..nb]);
     let (xup, v, a, f) = (&mut ws.xup[..nb], &mut ws.v[..nb], &mut ws.a[..nb], &mut ws.f[..nb]);
     let (q, qd, qdd, tau) = (&q[..nb], &qd[..nb], &qdd[..nb], &mut tau[..nb]);
+    // The joint transforms first: independent of each other, they overlap in the pipeline.
+    for i in 0..nb {
+        xup[i] = joint[i].jcalc(&x_tree[i], q[i]);
+    }
     for i in 0..nb {
         let ji = &joint[i];
-        let x = ji.jcalc(&x_tree[i], q[i]);
-        xup[i] = x;
+        let x = xup[i];
         // v_J = S_i q̇_i
         let vj = ji.s_scale(qd[i]);
         let (vi, ai) = match parent[i] {
@@ -68,8 +71,11 @@ pub(crate) fn gravity_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Works
     check_len("q", q, nb);
     check_len("g", g, nb);
     let a_grav = base_acceleration(model);
+    // The joint transforms first: independent of each other, they overlap in the pipeline.
     for i in 0..nb {
         ws.xup[i] = model.jcalc(i, q[i]);
+    }
+    for i in 0..nb {
         let a_parent = match model.parent[i] {
             None => a_grav,
             Some(p) => ws.a[p],
@@ -99,8 +105,11 @@ pub(crate) fn bias_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspac
     check_len("q", q, nb);
     check_len("out", out, nb);
     let a_grav = base_acceleration(model);
+    // The joint transforms first: independent of each other, they overlap in the pipeline.
     for i in 0..nb {
         ws.xup[i] = model.jcalc(i, q[i]);
+    }
+    for i in 0..nb {
         let vj = model.s_scale(i, qd[i]);
         match model.parent[i] {
             None => {
