@@ -38,7 +38,8 @@ const ROUNDER: f64 = 6_755_399_441_055_744.0;
 #[inline(always)]
 pub(crate) fn sin_cos_f64(x: f64) -> (f64, f64) {
     // NaN fails the comparison and takes the library path too.
-    if !(x.abs() <= 65_536.0) {
+    let in_range = x.abs() <= 65_536.0;
+    if !in_range {
         return x.sin_cos();
     }
     let shifted = x * core::f64::consts::FRAC_2_PI + ROUNDER;

@@ -14,7 +14,47 @@ fn models() -> Vec<(String, Model<f64>)> {
             out.push((format!("{name}{n}"), random_model(n, 1000 + n as u64, topo, n % 3 == 0)));
         }
     }
+    out.push(("forest".to_string(), forest()));
     out
+}
+
+/// Three branches on the fixed base (several root bodies: crba and aba treat a root body's
+/// row of D and U apart), one with a revolute joint about a general axis, one prismatic.
+fn forest() -> Model<f64> {
+    use fjm_dynamics::random::random_link_inertia;
+    use fjm_dynamics::spatial::rpy;
+    use fjm_dynamics::{JointSpec, JointType, ModelBuilder};
+    use nalgebra::Vector3;
+    let mut rng = SplitMix64::new(77);
+    let mut b = ModelBuilder::new();
+    b.add_link("base", None).unwrap();
+    let joints: [(&str, &str, JointType, Vector3<f64>); 7] = [
+        ("base", "a0", JointType::Revolute, Vector3::z()),
+        ("a0", "a1", JointType::Revolute, Vector3::y()),
+        ("base", "b0", JointType::Revolute, Vector3::new(1.0, 2.0, -0.5)),
+        ("b0", "b1", JointType::Prismatic, Vector3::x()),
+        ("b0", "b2", JointType::Revolute, Vector3::z()),
+        ("base", "c0", JointType::Prismatic, Vector3::z()),
+        ("c0", "c1", JointType::Revolute, Vector3::x()),
+    ];
+    for (k, (parent, child, kind, axis)) in joints.into_iter().enumerate() {
+        b.add_link(child, Some(random_link_inertia(&mut rng))).unwrap();
+        let (r, p, y) = (rng.range(-3.0, 3.0), rng.range(-1.5, 1.5), rng.range(-3.0, 3.0));
+        b.add_joint(JointSpec {
+            name: format!("j{k}"),
+            kind,
+            parent: parent.into(),
+            child: child.into(),
+            origin_rotation: rpy(r, p, y),
+            origin_position: Vector3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)),
+            axis,
+            limits: None,
+        })
+        .unwrap();
+    }
+    let m = b.build().unwrap();
+    assert_eq!((0..m.nb()).filter(|&i| m.parent(i).is_none()).count(), 3);
+    m
 }
 
 fn mat(model: &Model<f64>) -> DMatrix<f64> {
