@@ -90,7 +90,7 @@ fn planar2(duration: f64, extra: &str) -> LoadedScenario {
     let text = std::fs::read_to_string(repo().join("scenarios/planar2_tracking.toml")).unwrap();
     let text = text.replace("duration = 10.0", &format!("duration = {duration}"));
     assert!(text.contains(&format!("duration = {duration}")));
-    LoadedScenario::from_str(&format!("{text}\n{extra}"), "planar2 test", repo().join("scenarios")).unwrap()
+    LoadedScenario::from_toml_str(&format!("{text}\n{extra}"), "planar2 test", repo().join("scenarios")).unwrap()
 }
 
 fn run(l: &LoadedScenario, dir: &std::path::Path) -> RunReport {
@@ -238,7 +238,7 @@ fn a_run_writes_a_self_contained_report_whose_poses_are_fjms_kinematics() {
     assert!(html.contains("drawn from &lt;collision&gt;"));
     // Plot buckets: the first plot's first series is q_shoulder, min/max/mean of every
     // sample of its bucket (the whole run's, not the thinned record's that feeds the replay).
-    let full = fjm_sim::evaluate(&l).unwrap().0;
+    let full = fjm_sim::evaluate(&l).unwrap().record;
     assert!(full.len() > rep.record.len(), "the replay's record is thinned: {} of {}", rep.record.len(), full.len());
     let p = &data["plots"][0];
     check_buckets(p, 0, &[&full], &|rec: &Record, k| rec.x(k)[0]);
@@ -252,7 +252,7 @@ fn chattering_that_flips_sign_every_sample_shows_its_whole_band() {
     let dir = scratch("html-chatter");
     let l = planar2(2.0, "");
     let rep = run(&l, &dir);
-    let full = chattering(fjm_sim::evaluate(&l).unwrap().0);
+    let full = chattering(fjm_sim::evaluate(&l).unwrap().record);
     let (trace, thinned) = sinks(&full);
     assert!(thinned.record.len() < full.len());
     assert!((0..thinned.record.len()).all(|k| thinned.record.u(k)[0] == 5.0), "the thinned record holds one phase only");
@@ -294,7 +294,7 @@ fn a_compare_shares_its_buckets_between_runs_of_different_lengths() {
     let dir = scratch("html-compare-buckets");
     let l = planar2(2.0, "");
     let rep = run(&l, &dir);
-    let long = chattering(fjm_sim::evaluate(&l).unwrap().0);
+    let long = chattering(fjm_sim::evaluate(&l).unwrap().record);
     let short = truncated(long.clone(), 3001);
     let ((tl, hl), (ts, hs)) = (sinks(&long), sinks(&short));
     let runs = [
@@ -454,7 +454,7 @@ fn visual_meshes_and_colours_reach_the_page() {
         .replace("duration = 10.0", "duration = 0.05")
         .replace("../robots/planar2/planar2.urdf", &dir.join("robot.urdf").display().to_string())
         .replace("../robots/planar2/planar2.drives.toml", &repo().join("robots/planar2/planar2.drives.toml").display().to_string());
-    let l = LoadedScenario::from_str(&text, "visual test", repo().join("scenarios")).unwrap();
+    let l = LoadedScenario::from_toml_str(&text, "visual test", repo().join("scenarios")).unwrap();
     std::fs::write(dir.join("part.dae"), "<COLLADA/>").unwrap();
     std::fs::write(dir.join("tet.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n").unwrap();
     run(&l, &dir.join("out"));
