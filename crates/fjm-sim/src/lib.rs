@@ -47,7 +47,7 @@ pub mod sweep;
 pub use controllers::{ControllerTables, CONTROLLER_NAMES};
 pub use metrics::{compute as compute_metrics, Column, ErrorStats, Estimate, Metrics, MetricsAccumulator, MetricsOptions, Reaching};
 pub use precheck::{check_simulation, precheck, reference_configurations, Precheck};
-pub use registry::{ReferenceConfig, Registry, RegistryError};
+pub use registry::{ReferenceConfig, Registry, RegistryError, TermConfig};
 pub use report::{
     evaluate, evaluate_metrics, execute, execute_with, Evaluation, ExecuteOptions, RunReport, SimError, Status, Summary, MAT_FILE,
 };
