@@ -120,6 +120,16 @@ fn sigint_stops_a_sweep_and_keeps_the_finished_rows() {
     std::fs::write(&sc, text).unwrap();
     let mus: Vec<String> = (0..60).map(|i| format!("{:.3}", 0.5 + 0.005 * f64::from(i))).collect();
     let param = format!("controller.mu={}", mus.join(","));
+    // One run of the swept scenario, timed, so that the signal comes after the first sweep run
+    // has finished however loaded the machine is (a fixed 3 s wait failed at load 20).
+    let timed = Instant::now();
+    let one = Command::new(env!("CARGO_BIN_EXE_fjm"))
+        .args(["run", sc.to_str().unwrap(), "--out", "one", "--quiet", "--no-report"])
+        .current_dir(&dir)
+        .output()
+        .expect("run fjm");
+    assert!(one.status.success(), "{}", String::from_utf8_lossy(&one.stderr));
+    let one_run = timed.elapsed();
     let mut child = Command::new(env!("CARGO_BIN_EXE_fjm"))
         .args(["sweep", sc.to_str().unwrap(), "--param", &param, "--out", "res", "--quiet"])
         .current_dir(&dir)
@@ -127,7 +137,9 @@ fn sigint_stops_a_sweep_and_keeps_the_finished_rows() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("spawn fjm");
-    std::thread::sleep(Duration::from_secs(3));
+    // Two workers share the cores, so the first run ends within about twice one run alone;
+    // the 60 runs take about 30 times one run.
+    std::thread::sleep(Duration::from_secs(1) + one_run * 3);
     assert!(child.try_wait().unwrap().is_none(), "the sweep ended before the signal: make its runs longer");
     assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
     let signalled = Instant::now();
