@@ -63,7 +63,7 @@ fn bench(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| {
                 k = (k + 1) % STATES;
-                black_box(cm.check(m, &mut ws, black_box(&qs[k])))
+                black_box(cm.check(m, &mut ws, black_box(&qs[k])).unwrap())
             })
         });
     }

@@ -8,7 +8,7 @@ use fjm_dynamics::Transform;
 use fjm_urdf::Robot;
 
 use crate::obstacle::PlacedObstacle;
-use crate::shape::{bound_of, make_shape, origin_pose, pose_of, LinkShape};
+use crate::shape::{bound_of, capsule_of, make_shape, origin_pose, pose_of, LinkShape};
 use crate::{srdf, CollisionError, CollisionModel, CollisionOptions, Obstacle};
 
 /// Builds a [`CollisionModel`]: the collision shapes of a robot, which pairs to check and the
@@ -78,7 +78,8 @@ impl CollisionModelBuilder {
             let Some(shape) = make_shape(c, base_dir.as_deref(), &options.mesh_paths, &mut warnings) else { continue };
             let local = pose_of(&x) * origin_pose(&c.xyz, &c.rpy, &c.geometry);
             let bound = bound_of(&shape);
-            shapes.push(LinkShape { link: c.link.clone(), body, local, shape, bound });
+            let capsule = capsule_of(&shape);
+            shapes.push(LinkShape { link: c.link.clone(), body, local, shape, bound, capsule });
         }
         let parent = (0..model.nb()).map(|i| model.parent(i)).collect();
         Ok(Self {

@@ -1,4 +1,4 @@
-//! Why a collision model cannot be built.
+//! Why a collision model cannot be built, and why a check cannot be made.
 
 use std::path::PathBuf;
 
@@ -39,5 +39,46 @@ pub enum CollisionError {
         name: String,
         /// What is wrong, with the value.
         reason: String,
+    },
+}
+
+/// Why [`crate::CollisionModel::check`] cannot check a configuration.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CheckError {
+    /// An entry of the configuration is NaN or infinite (e.g. the state of a simulation that
+    /// diverged).
+    #[error("collision check at a non-finite configuration: q[{index}] = {value}")]
+    NonFinite {
+        /// The joint (index into `q`).
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// The configuration does not have one entry per joint.
+    #[error("collision check at a configuration of {got} entries; the model has {nv} joints")]
+    Length {
+        /// Entries given.
+        got: usize,
+        /// The model's number of joints.
+        nv: usize,
+    },
+    /// The workspace was built for another model.
+    #[error(
+        "workspace built for {bodies} bodies, {shapes} shapes and {pairs} pairs; the model has {model_bodies}, {model_shapes} and {model_pairs}"
+    )]
+    Workspace {
+        /// Bodies of the workspace's model.
+        bodies: usize,
+        /// Shapes of the workspace's model.
+        shapes: usize,
+        /// Pairs of the workspace's model.
+        pairs: usize,
+        /// Bodies of this model.
+        model_bodies: usize,
+        /// Shapes of this model.
+        model_shapes: usize,
+        /// Pairs of this model.
+        model_pairs: usize,
     },
 }

@@ -45,7 +45,7 @@
 //!   </robot>"#).unwrap();
 //! let cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
 //! let mut ws = CollisionWorkspace::new(&robot.model, &cm);
-//! let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0]);
+//! let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0]).unwrap();
 //! // base sphere (r = 0.1) at the origin, link b's sphere (r = 0.2) at x = 1: 0.7 apart.
 //! assert!((c.min_clearance - 0.7).abs() < 1e-12);
 //! assert_eq!(cm.pair_names(c.closest.unwrap()), ("base".to_string(), "b".to_string()));
@@ -65,7 +65,7 @@ mod shape;
 mod srdf;
 
 pub use builder::CollisionModelBuilder;
-pub use error::CollisionError;
+pub use error::{CheckError, CollisionError};
 pub use inertia::{inertia_from_geometry, shape_mass_properties};
 pub use model::{CollisionModel, CollisionOptions};
 pub use obstacle::{Obstacle, ObstacleShape};

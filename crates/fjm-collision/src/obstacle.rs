@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use parry3d_f64::math::{Pose, Rotation, Vector};
 use parry3d_f64::shape::SharedShape;
 
-use crate::shape::{bound_of, pose};
+use crate::shape::{bound_of, capsule_of, pose, Capsule};
 use crate::CollisionError;
 
 /// A world obstacle's shape (centred at its pose; a cylinder's axis is z, as in URDF).
@@ -56,6 +56,8 @@ pub(crate) struct PlacedObstacle {
     pub(crate) pose: Pose,
     pub(crate) shape: SharedShape,
     pub(crate) bound: (Vector, f64),
+    /// World bounding capsule (unused for a plane).
+    pub(crate) capsule: Capsule,
     pub(crate) is_plane: bool,
 }
 
@@ -109,6 +111,7 @@ impl Obstacle {
             let (c, r) = bound_of(&shape);
             (at.transform_point(c), r)
         };
-        Ok(PlacedObstacle { pose: at, shape, bound, is_plane })
+        let capsule = if is_plane { Capsule { a: Vector::ZERO, b: Vector::ZERO, radius: f64::INFINITY } } else { capsule_of(&shape).at(&at) };
+        Ok(PlacedObstacle { pose: at, shape, bound, capsule, is_plane })
     }
 }

@@ -3,11 +3,13 @@
 
 use fjm_dynamics::{forward_kinematics, Model, Workspace};
 use parry3d_f64::math::{Pose, Rotation, Vector};
+use parry3d_f64::query::epa::EPA;
+use parry3d_f64::query::gjk::{GJKResult, VoronoiSimplex};
 use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
 
-use crate::shape::pose_of;
-use crate::{penetration, CollisionModel};
+use crate::shape::{pose_of, Capsule};
+use crate::{penetration, CheckError, CollisionModel};
 
 /// Which two things a pair is: shape indices `a < b` into the link shapes, or a link shape
 /// and an obstacle.
@@ -50,7 +52,6 @@ impl Check {
 }
 
 /// Buffers for [`CollisionModel::check`], sized once for one finished model.
-#[derive(Clone, Debug)]
 pub struct CollisionWorkspace {
     dynamics: Workspace<f64>,
     /// World pose per body (index 0: the base, then body i at i + 1).
@@ -59,61 +60,139 @@ pub struct CollisionWorkspace {
     shape_pose: Vec<Pose>,
     /// World centre of each link shape's bounding sphere.
     shape_center: Vec<Vector>,
+    /// World bounding capsule of each link shape.
+    shape_capsule: Vec<Capsule>,
+    /// Per pair (self pairs, then link–obstacle pairs): a lower bound on its distance from
+    /// the bounding spheres (and capsules), `−∞` once computed in the first pass.
+    lower: Vec<f64>,
     /// The pair count of the model it was built for.
     pairs: usize,
     contacts: Vec<Contact>,
-    /// Pairs apart whose distance parry's GJK left with a gap above [`APART_TOL`]: the pair,
-    /// the lower bound and the direction it was found along.
-    pending: Vec<(Pair, f64, Vector)>,
+    /// Pairs apart whose distance parry's GJK left with a gap above [`APART_TOL`]: the pair's
+    /// index, the pair, the lower bound and the direction it was found along.
+    pending: Vec<(usize, Pair, f64, Vector)>,
+    /// parry's penetration solver with its buffers, kept between checks (it allocates only
+    /// while they grow).
+    epa: EPA,
+}
+
+impl Clone for CollisionWorkspace {
+    fn clone(&self) -> Self {
+        Self {
+            dynamics: self.dynamics.clone(),
+            body_pose: self.body_pose.clone(),
+            shape_pose: self.shape_pose.clone(),
+            shape_center: self.shape_center.clone(),
+            shape_capsule: self.shape_capsule.clone(),
+            lower: self.lower.clone(),
+            pairs: self.pairs,
+            contacts: self.contacts.clone(),
+            pending: self.pending.clone(),
+            epa: EPA::new(),
+        }
+    }
+}
+
+impl std::fmt::Debug for CollisionWorkspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CollisionWorkspace")
+            .field("bodies", &(self.body_pose.len() - 1))
+            .field("shapes", &self.shape_pose.len())
+            .field("pairs", &self.pairs)
+            .field("contacts", &self.contacts)
+            .finish_non_exhaustive()
+    }
 }
 
 impl CollisionWorkspace {
     /// Buffers for the dynamics `model` and the finished collision model `cm`.
     pub fn new(model: &Model<f64>, cm: &CollisionModel) -> Self {
-        Self {
+        let mut ws = Self {
             dynamics: Workspace::new(model),
             body_pose: vec![Pose::IDENTITY; model.nb() + 1],
             shape_pose: vec![Pose::IDENTITY; cm.shapes.len()],
             shape_center: vec![Vector::ZERO; cm.shapes.len()],
+            shape_capsule: cm.shapes.iter().map(|s| s.capsule).collect(),
+            lower: vec![0.0; cm.n_pairs()],
             pairs: cm.n_pairs(),
             contacts: Vec::with_capacity(cm.n_pairs()),
             pending: Vec::with_capacity(cm.n_pairs()),
-        }
+            epa: EPA::new(),
+        };
+        ws.warm_up_epa();
+        ws
     }
 
-    /// The contacts of the last check.
+    /// The contacts of the last check, in the order of the model's pairs.
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
+    }
+
+    /// Grows the penetration solver's buffers once, on a pair where it runs to its iteration
+    /// limit (two concentric cylinders: a curved support function), so that checks seldom
+    /// need to grow them further.
+    fn warm_up_epa(&mut self) {
+        let c = SharedShape::cylinder(0.1, 0.05);
+        let turned = Pose::from_rotation(Rotation::from_rotation_x(0.3));
+        let _ = penetration_answer(&Pose::IDENTITY, &c, &turned, &c, &mut self.epa);
+    }
+}
+
+/// The running fold of one check: the result, and the index of its closest pair (ties go to
+/// the pair that comes first in the model, whatever order the pairs are computed in).
+struct Fold {
+    out: Check,
+    closest_k: usize,
+}
+
+impl Fold {
+    fn offer(&mut self, k: usize, pair: Pair, d: f64) {
+        if d < self.out.min_clearance || (d == self.out.min_clearance && k < self.closest_k) {
+            self.out.min_clearance = d;
+            self.out.closest = Some(pair);
+            self.closest_k = k;
+        }
     }
 }
 
 impl CollisionModel {
     /// One check at configuration `q`: forward kinematics, then the signed clearance of
     /// every pair. The contacts are left in `ws` ([`CollisionWorkspace::contacts`]).
-    /// Pairs whose bounding spheres are farther apart than the smallest clearance found so
-    /// far are skipped (exact: they can be neither the minimum nor in contact). Does not
-    /// allocate while no pair is in contact (parry's EPA allocates for the penetration depth
-    /// of each pair in contact).
+    ///
+    /// Pairs are bounded first by their bounding spheres and capsules (a lower bound on the
+    /// distance of the shapes they contain): the pairs whose bounds overlap (the only ones
+    /// that can be in contact) are computed first, then the others in order, each skipped when
+    /// its bound is at least the smallest clearance found so far (exact: it can be neither the
+    /// minimum nor in contact). Does not allocate: parry's penetration solver (EPA) keeps its
+    /// buffers in `ws` (grown once by [`CollisionWorkspace::new`]; a pair needing more grows
+    /// them once), except on the rare pairs where its answer does not hold up and is retried
+    /// on a turned pair.
     ///
     /// Every finite `q` gets a signed clearance for every pair, exact to 1e-9 m: the
     /// support-function search behind parry's answers cannot fail, so there is no "depth
     /// unknown" outcome.
     ///
-    /// # Panics
-    /// If `q.len() != nv`, an entry of `q` is not finite, or `ws` was built for another model
-    /// (a different number of bodies, shapes or pairs).
-    pub fn check(&self, model: &Model<f64>, ws: &mut CollisionWorkspace, q: &[f64]) -> Check {
-        assert!(
-            ws.body_pose.len() == model.nb() + 1 && ws.shape_pose.len() == self.shapes.len() && ws.pairs == self.n_pairs(),
-            "workspace built for {} bodies, {} shapes and {} pairs; the model has {}, {} and {}",
-            ws.body_pose.len() - 1,
-            ws.shape_pose.len(),
-            ws.pairs,
-            model.nb(),
-            self.shapes.len(),
-            self.n_pairs()
-        );
-        assert!(q.iter().all(|x| x.is_finite()), "collision check at a non-finite configuration {q:?}");
+    /// # Errors
+    /// [`CheckError`] if `q.len()` is not the model's number of joints, an entry of `q` is
+    /// not finite (e.g. the state of a diverging simulation), or `ws` was built for another
+    /// model (a different number of bodies, shapes or pairs).
+    pub fn check(&self, model: &Model<f64>, ws: &mut CollisionWorkspace, q: &[f64]) -> Result<Check, CheckError> {
+        if ws.body_pose.len() != model.nb() + 1 || ws.shape_pose.len() != self.shapes.len() || ws.pairs != self.n_pairs() {
+            return Err(CheckError::Workspace {
+                bodies: ws.body_pose.len() - 1,
+                shapes: ws.shape_pose.len(),
+                pairs: ws.pairs,
+                model_bodies: model.nb(),
+                model_shapes: self.shapes.len(),
+                model_pairs: self.n_pairs(),
+            });
+        }
+        if q.len() != model.nv() {
+            return Err(CheckError::Length { got: q.len(), nv: model.nv() });
+        }
+        if let Some((index, &value)) = q.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(CheckError::NonFinite { index, value });
+        }
         forward_kinematics(model, &mut ws.dynamics, q);
         ws.body_pose[0] = Pose::IDENTITY;
         for i in 0..model.nb() {
@@ -123,102 +202,138 @@ impl CollisionModel {
             let body = shape.body.map_or(0, |i| i + 1);
             ws.shape_pose[s] = ws.body_pose[body] * shape.local;
             ws.shape_center[s] = ws.shape_pose[s].transform_point(shape.bound.0);
+            ws.shape_capsule[s] = shape.capsule.at(&ws.shape_pose[s]);
         }
         ws.contacts.clear();
         ws.pending.clear();
-        let mut out = Check { min_clearance: f64::INFINITY, closest: None, n_contacts: 0, deepest: None };
-        // A pair whose bounding spheres are apart by more than the smallest clearance so far
-        // (and by more than 0) can neither be the closest pair nor in contact: skipped.
-        let far = |lb: f64, min: f64| lb > 0.0 && lb >= min;
-        for &(a, b) in &self.self_pairs {
-            let lb = ws.shape_center[a].distance(ws.shape_center[b]) - self.shapes[a].bound.1 - self.shapes[b].bound.1;
-            if far(lb, out.min_clearance) {
-                continue;
-            }
-            let (p1, s1, p2, s2) = (&ws.shape_pose[a], &self.shapes[a].shape, &ws.shape_pose[b], &self.shapes[b].shape);
-            fold(&mut out, &mut ws.contacts, &mut ws.pending, Pair::SelfPair(a, b), p1, s1, p2, s2);
+        let n_self = self.self_pairs.len();
+        for (k, &(a, b)) in self.self_pairs.iter().enumerate() {
+            ws.lower[k] = ws.shape_center[a].distance(ws.shape_center[b]) - self.shapes[a].bound.1 - self.shapes[b].bound.1;
         }
-        for &(s, o) in &self.obstacle_pairs {
-            let ob = &self.placed[o];
-            let (c, r) = ob.bound;
-            let lb = ws.shape_center[s].distance(c) - self.shapes[s].bound.1 - r;
-            if far(lb, out.min_clearance) {
+        for (k, &(s, o)) in self.obstacle_pairs.iter().enumerate() {
+            let (c, r) = self.placed[o].bound;
+            ws.lower[n_self + k] = ws.shape_center[s].distance(c) - self.shapes[s].bound.1 - r;
+        }
+        let mut fold = Fold { out: Check { min_clearance: f64::INFINITY, closest: None, n_contacts: 0, deepest: None }, closest_k: usize::MAX };
+        // First the pairs whose bounding spheres and capsules overlap, in order (every
+        // contact is among them, so the contacts stay in the model's order); then the others,
+        // each skipped when its bound is at least the smallest clearance so far (it can be
+        // neither the closest pair nor in contact).
+        for k in 0..ws.pairs {
+            if ws.lower[k] <= 0.0 {
+                let cap = self.capsule_lb(ws, k);
+                if cap <= 0.0 {
+                    self.compute(ws, &mut fold, k);
+                    ws.lower[k] = f64::NEG_INFINITY; // done
+                } else {
+                    ws.lower[k] = cap;
+                }
+            }
+        }
+        for k in 0..ws.pairs {
+            let lb = ws.lower[k];
+            if lb == f64::NEG_INFINITY || lb >= fold.out.min_clearance || self.capsule_lb(ws, k) >= fold.out.min_clearance {
                 continue;
             }
-            if ob.is_plane {
-                let d = plane_distance(&ws.shape_pose[s], &self.shapes[s].shape, &ob.pose, &ob.shape);
-                record(&mut out, &mut ws.contacts, Pair::Obstacle(s, o), d);
-            } else {
-                fold(
-                    &mut out,
-                    &mut ws.contacts,
-                    &mut ws.pending,
-                    Pair::Obstacle(s, o),
-                    &ws.shape_pose[s],
-                    &self.shapes[s].shape,
-                    &ob.pose,
-                    &ob.shape,
-                );
-            }
+            self.compute(ws, &mut fold, k);
         }
         // The pairs apart whose GJK distance is not exact to APART_TOL and whose lower bound
         // leaves them a chance of being the closest: their exact distance (the others are
         // farther than the minimum whatever it is).
-        for &(pair, lower, n) in &ws.pending {
-            if lower >= out.min_clearance {
+        for i in 0..ws.pending.len() {
+            let (k, pair, lower, n) = ws.pending[i];
+            if lower > fold.out.min_clearance || (lower == fold.out.min_clearance && k > fold.closest_k) {
                 continue;
             }
-            let (p1, s1, p2, s2) = match pair {
-                Pair::SelfPair(a, b) => (&ws.shape_pose[a], &self.shapes[a].shape, &ws.shape_pose[b], &self.shapes[b].shape),
-                Pair::Obstacle(s, o) => (&ws.shape_pose[s], &self.shapes[s].shape, &self.placed[o].pose, &self.placed[o].shape),
-            };
+            let (p1, s1, p2, s2) = self.operands(ws, pair);
             let d = penetration::polish(p1, s1, p2, s2, n);
-            if d < out.min_clearance {
-                out.min_clearance = d;
-                out.closest = Some(pair);
+            fold.offer(k, pair, d);
+        }
+        Ok(fold.out)
+    }
+
+    /// Pair `k` (self pairs, then link–obstacle pairs).
+    fn pair_at(&self, k: usize) -> Pair {
+        let n_self = self.self_pairs.len();
+        if k < n_self {
+            let (a, b) = self.self_pairs[k];
+            Pair::SelfPair(a, b)
+        } else {
+            let (s, o) = self.obstacle_pairs[k - n_self];
+            Pair::Obstacle(s, o)
+        }
+    }
+
+    /// The bounding-capsule lower bound on the distance of pair `k` (−∞ for a plane).
+    fn capsule_lb(&self, ws: &CollisionWorkspace, k: usize) -> f64 {
+        match self.pair_at(k) {
+            Pair::SelfPair(a, b) => ws.shape_capsule[a].lower_bound(&ws.shape_capsule[b]),
+            Pair::Obstacle(s, o) => {
+                let ob = &self.placed[o];
+                if ob.is_plane {
+                    f64::NEG_INFINITY
+                } else {
+                    ws.shape_capsule[s].lower_bound(&ob.capsule)
+                }
             }
         }
-        out
     }
-}
 
-/// One pair into the check: exact signed distances are recorded; a pair apart whose GJK gap
-/// is above [`APART_TOL`] is recorded at its upper bound and left in `pending`.
-#[allow(clippy::too_many_arguments)]
-fn fold(
-    out: &mut Check,
-    contacts: &mut Vec<Contact>,
-    pending: &mut Vec<(Pair, f64, Vector)>,
-    pair: Pair,
-    p1: &Pose,
-    s1: &SharedShape,
-    p2: &Pose,
-    s2: &SharedShape,
-) {
-    match bounds(p1, s1, p2, s2) {
-        Bounds::Exact(d) => record(out, contacts, pair, d),
-        Bounds::Apart { upper, lower, n } => {
-            if lower <= 0.0 {
-                // Touching within GJK's tolerance: whether in contact is decided exactly.
-                record(out, contacts, pair, penetration::polish(p1, s1, p2, s2, n).min(upper));
+    /// The poses and shapes of a pair.
+    fn operands<'a>(&'a self, ws: &'a CollisionWorkspace, pair: Pair) -> (&'a Pose, &'a SharedShape, &'a Pose, &'a SharedShape) {
+        match pair {
+            Pair::SelfPair(a, b) => (&ws.shape_pose[a], &self.shapes[a].shape, &ws.shape_pose[b], &self.shapes[b].shape),
+            Pair::Obstacle(s, o) => (&ws.shape_pose[s], &self.shapes[s].shape, &self.placed[o].pose, &self.placed[o].shape),
+        }
+    }
+
+    /// Pair `k` into the check: exact signed distances are recorded; a pair apart whose GJK
+    /// gap is above [`APART_TOL`] is recorded at its upper bound and left in `pending`.
+    fn compute(&self, ws: &mut CollisionWorkspace, fold: &mut Fold, k: usize) {
+        let pair = self.pair_at(k);
+        let d = if let Pair::Obstacle(s, o) = pair {
+            let ob = &self.placed[o];
+            if ob.is_plane {
+                Some(plane_distance(&ws.shape_pose[s], &self.shapes[s].shape, &ob.pose, &ob.shape))
             } else {
-                record(out, contacts, pair, upper);
-                pending.push((pair, lower, n));
+                None
             }
-        }
+        } else {
+            None
+        };
+        let d = match d {
+            Some(d) => d,
+            None => {
+                let (p1, s1, p2, s2) = match pair {
+                    Pair::SelfPair(a, b) => (&ws.shape_pose[a], &self.shapes[a].shape, &ws.shape_pose[b], &self.shapes[b].shape),
+                    Pair::Obstacle(s, o) => (&ws.shape_pose[s], &self.shapes[s].shape, &self.placed[o].pose, &self.placed[o].shape),
+                };
+                match bounds(p1, s1, p2, s2, &mut ws.epa) {
+                    Bounds::Exact(d) => d,
+                    Bounds::Apart { upper, lower, n } => {
+                        if lower <= 0.0 {
+                            // Touching within GJK's tolerance: whether in contact is decided exactly.
+                            penetration::polish(p1, s1, p2, s2, n).min(upper)
+                        } else {
+                            ws.pending.push((k, pair, lower, n));
+                            upper
+                        }
+                    }
+                }
+            }
+        };
+        record(fold, &mut ws.contacts, k, pair, d);
     }
 }
 
-/// Folds one pair's signed clearance `d` into the check.
-fn record(out: &mut Check, contacts: &mut Vec<Contact>, pair: Pair, d: f64) {
-    if d < out.min_clearance {
-        out.min_clearance = d;
-        out.closest = Some(pair);
-    }
+/// Folds pair `k`'s signed clearance `d` into the check.
+fn record(fold: &mut Fold, contacts: &mut Vec<Contact>, k: usize, pair: Pair, d: f64) {
+    fold.offer(k, pair, d);
     if d <= 0.0 {
         // 0 − d, not −d: touching is a depth of +0, not −0.
         let c = Contact { pair, depth: 0.0 - d };
         contacts.push(c);
+        let out = &mut fold.out;
         out.n_contacts += 1;
         if out.deepest.is_none_or(|x| c.depth > x.depth) {
             out.deepest = Some(c);
@@ -240,25 +355,81 @@ enum Bounds {
     Apart { upper: f64, lower: f64, n: Vector },
 }
 
-/// Bounds on the signed distance of two convex shapes (see [`signed_distance`]).
-fn bounds(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> Bounds {
-    let cp = query::closest_points(p1, s1.as_ref(), p2, s2.as_ref(), f64::MAX)
-        .expect("parry supports closest points between these convex shapes");
-    if let query::ClosestPoints::WithinMargin(a, b) = cp {
-        let upper = a.distance(b);
-        let n = (b - a) / upper;
-        if upper > 1e-6 {
-            let lower = -penetration::overlap(p1, s1, p2, s2, n);
-            if upper - lower <= APART_TOL {
-                return Bounds::Exact(upper);
+/// What GJK (then EPA) says of two convex shapes, in world coordinates.
+enum Answer {
+    /// Apart: the two closest points found (on shape 1, on shape 2).
+    Apart(Vector, Vector),
+    /// Overlapping: parry's contact (normal from shape 1 to shape 2, signed distance), if any.
+    Overlap(Option<(Vector, f64)>),
+}
+
+/// parry's answer for two shapes: for two support maps other than balls (the pairs parry
+/// sends to EPA), GJK's closest points and, when GJK finds them overlapping, EPA started from
+/// GJK's own simplex with `epa`'s buffers (one GJK per pair, no allocation); otherwise parry's
+/// closest-point and contact queries.
+fn answer(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, epa: &mut EPA) -> Answer {
+    if s1.as_ball().is_none() && s2.as_ball().is_none() {
+        if let (Some(g1), Some(g2)) = (s1.as_support_map(), s2.as_support_map()) {
+            let pos12 = p1.inv_mul(p2);
+            let mut simplex = VoronoiSimplex::new();
+            match query::details::closest_points_support_map_support_map_with_params(&pos12, g1, g2, f64::MAX, &mut simplex, None) {
+                // Both points in shape 1's frame.
+                GJKResult::ClosestPoints(a, b, _) => return Answer::Apart(p1.transform_point(a), p1.transform_point(b)),
+                GJKResult::Intersection => {
+                    let c = epa.closest_points(&pos12, g1, g2, &simplex).map(|(a, b, n)| (p1.rotation * n, (b - a).dot(n)));
+                    return Answer::Overlap(c);
+                }
+                // Not returned without a distance limit; parry's queries decide.
+                GJKResult::NoIntersection(_) | GJKResult::Proximity(_) => {}
             }
-            return Bounds::Apart { upper, lower, n };
         }
-        // Within a micrometre: the direction between the points is too uncertain to start
-        // from (rare; the global search).
-        return Bounds::Exact(penetration::support_signed_distance_from(p1, s1, p2, s2, Some(n)).min(upper));
     }
-    Bounds::Exact(penetrating(p1, s1, p2, s2))
+    let cp = query::closest_points(p1, s1.as_ref(), p2, s2.as_ref(), f64::MAX).expect("parry supports closest points between these convex shapes");
+    if let query::ClosestPoints::WithinMargin(a, b) = cp {
+        return Answer::Apart(a, b);
+    }
+    Answer::Overlap(penetration_answer(p1, s1, p2, s2, epa))
+}
+
+/// parry's contact answer for two shapes it finds overlapping (normal from shape 1 to shape 2,
+/// signed distance), EPA with `epa`'s buffers for two support maps other than balls.
+fn penetration_answer(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, epa: &mut EPA) -> Option<(Vector, f64)> {
+    if s1.as_ball().is_none() && s2.as_ball().is_none() {
+        if let (Some(g1), Some(g2)) = (s1.as_support_map(), s2.as_support_map()) {
+            let pos12 = p1.inv_mul(p2);
+            let mut simplex = VoronoiSimplex::new();
+            // GJK as parry's contact query runs it (prediction 0), then EPA in `epa`.
+            return match query::details::closest_points_support_map_support_map_with_params(&pos12, g1, g2, 0.0, &mut simplex, None) {
+                GJKResult::ClosestPoints(a, b, n) => Some((p1.rotation * n, (b - a).dot(n))),
+                GJKResult::Intersection => epa.closest_points(&pos12, g1, g2, &simplex).map(|(a, b, n)| (p1.rotation * n, (b - a).dot(n))),
+                GJKResult::NoIntersection(_) | GJKResult::Proximity(_) => None,
+            };
+        }
+    }
+    query::contact(p1, s1.as_ref(), p2, s2.as_ref(), 0.0)
+        .expect("parry supports contact between these convex shapes")
+        .map(|c| (c.normal1, c.dist))
+}
+
+/// Bounds on the signed distance of two convex shapes (see [`signed_distance`]).
+fn bounds(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, epa: &mut EPA) -> Bounds {
+    match answer(p1, s1, p2, s2, epa) {
+        Answer::Apart(a, b) => {
+            let upper = a.distance(b);
+            let n = (b - a) / upper;
+            if upper > 1e-6 {
+                let lower = -penetration::overlap(p1, s1, p2, s2, n);
+                if upper - lower <= APART_TOL {
+                    return Bounds::Exact(upper);
+                }
+                return Bounds::Apart { upper, lower, n };
+            }
+            // Within a micrometre: the direction between the points is too uncertain to start
+            // from (rare; the global search).
+            Bounds::Exact(penetration::support_signed_distance_from(p1, s1, p2, s2, Some(n)).min(upper))
+        }
+        Answer::Overlap(c) => Bounds::Exact(penetrating(p1, s1, p2, s2, c, epa)),
+    }
 }
 
 /// Distance when apart, minus the penetration depth when overlapping (0 when touching), of
@@ -266,22 +437,23 @@ fn bounds(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> Bounds {
 /// 1e-10 m: parry's GJK distance when its own direction bounds it from below to
 /// 1e-10 m, else polished near that direction ([`penetration::polish`]); parry's EPA depth
 /// when its normal realises it, else the support-function signed distance
-/// ([`penetration::support_signed_distance`]).
+/// ([`penetration::support_signed_distance`]). The same computation as a check's for one
+/// pair; it allocates parry's penetration buffers for the call.
 ///
 /// # Panics
 /// If a shape is not one parry computes distances and contacts for (fjm never builds one).
 pub fn signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 {
-    match bounds(p1, s1, p2, s2) {
+    match bounds(p1, s1, p2, s2, &mut EPA::new()) {
         Bounds::Exact(d) => d,
         Bounds::Apart { upper, n, .. } => penetration::polish(p1, s1, p2, s2, n).min(upper),
     }
 }
 
-/// The signed distance of two shapes GJK finds touching or overlapping.
-fn penetrating(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 {
-    let contact = query::contact(p1, s1.as_ref(), p2, s2.as_ref(), 0.0).expect("parry supports contact between these convex shapes");
-    if let Some(c) = contact.filter(|c| holds(p1, s1, p2, s2, c)) {
-        return c.dist.min(0.0);
+/// The signed distance of two shapes GJK finds touching or overlapping, from parry's contact
+/// answer `contact` (normal from shape 1 to shape 2, signed distance).
+fn penetrating(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, contact: Option<(Vector, f64)>, epa: &mut EPA) -> f64 {
+    if let Some((_, dist)) = contact.filter(|&(n, dist)| holds(p1, s1, p2, s2, n, dist)) {
+        return dist.min(0.0);
     }
     // parry's EPA failed (it does on some deep box–box and hull overlaps) or gave a depth its
     // own normal does not realise (concentric shapes, cylinders against hulls): never a
@@ -291,14 +463,14 @@ fn penetrating(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 
     // distance (penetration.rs), started also from parry's normal.
     for axis in [Vector::X, Vector::Y, Vector::Z] {
         let turned = Pose::from_parts(p2.translation, Rotation::from_scaled_axis(axis * 1e-9) * p2.rotation);
-        if let Ok(Some(c)) = query::contact(p1, s1.as_ref(), &turned, s2.as_ref(), 0.0) {
-            if holds(p1, s1, &turned, s2, &c) {
+        if let Some((n, dist)) = penetration_answer(p1, s1, &turned, s2, epa) {
+            if holds(p1, s1, &turned, s2, n, dist) {
                 // Exact for the turned pair; the pair itself near that normal.
-                return penetration::polish(p1, s1, p2, s2, c.normal1).min(0.0);
+                return penetration::polish(p1, s1, p2, s2, n).min(0.0);
             }
         }
     }
-    penetration::support_signed_distance_from(p1, s1, p2, s2, contact.map(|c| c.normal1)).min(0.0)
+    penetration::support_signed_distance_from(p1, s1, p2, s2, contact.map(|c| c.0)).min(0.0)
 }
 
 /// Whether parry's contact is exact: translating shape 2 by its depth along its normal
@@ -308,14 +480,13 @@ fn penetrating(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 
 /// converged EPA answer satisfies this; the wrong ones seen (depth 0 for concentric shapes, a
 /// too-small depth for cylinders against hulls) do not, nor do 16 of the 1676 contact answers
 /// over the Panda bench's 1000 configurations (off by 1e-10 to at most 1.4e-9 m: those take the retry).
-fn holds(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, c: &query::Contact) -> bool {
-    let n = c.normal1;
+fn holds(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, n: Vector, dist: f64) -> bool {
     if !(n.is_finite() && (n.length() - 1.0).abs() < 1e-6) {
         return false;
     }
     let h = penetration::overlap(p1, s1, p2, s2, n);
     let size = s1.compute_local_bounding_sphere().radius + s2.compute_local_bounding_sphere().radius;
-    (h + c.dist).abs() <= 1e-10 * (1.0 + size)
+    (h + dist).abs() <= 1e-10 * (1.0 + size)
 }
 
 /// Signed distance of a convex shape to a half-space: `n·(s(−n) − p0)` with `s(−n)` the
@@ -334,16 +505,18 @@ mod tests {
     use std::path::Path;
 
     use super::*;
+    use crate::shape::segment_distance_lower;
     use crate::{CollisionModelBuilder, CollisionOptions, Obstacle, ObstacleShape};
 
-    /// Skipping pairs by bounding spheres changes nothing: the same minimum, pair and number
-    /// of contacts as every pair computed exactly, on seeded Panda configurations.
+    /// Skipping pairs by bounding spheres and capsules, and computing the overlapping ones
+    /// first, changes nothing: the same minimum, pair, contacts (in the model's order) as
+    /// every pair computed exactly in order, on seeded Panda configurations.
     #[test]
-    fn bounding_sphere_skip_is_exact() {
+    fn bounding_volume_skip_is_exact() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/panda.urdf");
         let robot = fjm_urdf::load_urdf(&path).unwrap();
-        let cm = CollisionModelBuilder::new(&robot, &CollisionOptions::default())
-            .unwrap()
+        let mut builder = CollisionModelBuilder::new(&robot, &CollisionOptions::default()).unwrap();
+        builder
             .add_obstacle(Obstacle {
                 name: "ball".into(),
                 shape: ObstacleShape::Sphere { radius: 0.2 },
@@ -351,39 +524,48 @@ mod tests {
                 rpy: [0.0; 3],
             })
             .unwrap()
-            .build();
+            .add_obstacle(Obstacle {
+                name: "table".into(),
+                shape: ObstacleShape::Box { size: [0.4, 1.0, 0.1] },
+                xyz: [0.7, 0.0, 0.05],
+                rpy: [0.0, 0.0, 0.3],
+            })
+            .unwrap();
+        let with_4_6 = builder.build();
+        // Without the pair of links 4 and 6 (always in contact) many checks have no contact,
+        // so the pairs apart decide the minimum.
+        let without = builder.disable_pair("panda_link4", "panda_link6").unwrap().build();
         let m = &robot.model;
-        let mut ws = CollisionWorkspace::new(m, &cm);
-        let mut rng = fjm_dynamics::random::SplitMix64::new(7);
-        let mut far_pairs_exist = false;
-        for _ in 0..200 {
-            let q: Vec<f64> = (0..m.nv()).map(|i| m.limits(i).map_or(0.0, |l| rng.range(l.lower, l.upper))).collect();
-            let c = cm.check(m, &mut ws, &q);
-            let mut all: Vec<(f64, Pair)> = cm
-                .self_pairs
-                .iter()
-                .map(|&(a, b)| {
-                    let d = signed_distance(&ws.shape_pose[a], &cm.shapes[a].shape, &ws.shape_pose[b], &cm.shapes[b].shape);
-                    (d, Pair::SelfPair(a, b))
-                })
-                .collect();
-            for &(s, o) in &cm.obstacle_pairs {
-                let ob = &cm.placed[o];
-                all.push((signed_distance(&ws.shape_pose[s], &cm.shapes[s].shape, &ob.pose, &ob.shape), Pair::Obstacle(s, o)));
+        let (mut far_pairs, mut clear_checks) = (0, 0);
+        for cm in [&with_4_6, &without] {
+            let mut ws = CollisionWorkspace::new(m, cm);
+            let mut rng = fjm_dynamics::random::SplitMix64::new(7);
+            for _ in 0..200 {
+                let q: Vec<f64> = (0..m.nv()).map(|i| m.limits(i).map_or(0.0, |l| rng.range(l.lower, l.upper))).collect();
+                let c = cm.check(m, &mut ws, &q).unwrap();
+                let all: Vec<(f64, Pair)> = (0..cm.n_pairs())
+                    .map(|k| {
+                        let pair = cm.pair_at(k);
+                        let (p1, s1, p2, s2) = cm.operands(&ws, pair);
+                        (signed_distance(p1, s1, p2, s2), pair)
+                    })
+                    .collect();
+                let (dmin, pmin) = all.iter().copied().fold((f64::INFINITY, None), |acc, (d, p)| if d < acc.0 { (d, Some(p)) } else { acc });
+                assert_eq!(c.min_clearance, dmin);
+                assert_eq!(c.closest, pmin);
+                let contacts: Vec<Contact> = all.iter().filter(|(d, _)| *d <= 0.0).map(|&(d, pair)| Contact { pair, depth: 0.0 - d }).collect();
+                assert_eq!(ws.contacts(), &contacts[..]);
+                assert_eq!(c.n_contacts, contacts.len());
+                far_pairs += all.iter().filter(|(d, _)| *d > 0.3).count();
+                clear_checks += usize::from(contacts.is_empty());
             }
-            let (dmin, pmin) = all.iter().copied().fold((f64::INFINITY, None), |acc, (d, p)| if d < acc.0 { (d, Some(p)) } else { acc });
-            assert_eq!(c.min_clearance, dmin);
-            assert_eq!(c.closest, pmin);
-            assert_eq!(c.n_contacts, all.iter().filter(|(d, _)| *d <= 0.0).count());
-            far_pairs_exist |= all.iter().filter(|(d, _)| *d > 0.3).count() > 0;
         }
-        assert!(far_pairs_exist);
+        assert!(far_pairs > 0 && clear_checks > 20, "{far_pairs} far pairs, {clear_checks} checks without contact");
     }
 
-    /// A workspace from another model of the same robot (more pairs) is refused, not used
-    /// with stale sizes.
+    /// A workspace from another model of the same robot (more pairs) is refused with an
+    /// error, not used with stale sizes.
     #[test]
-    #[should_panic(expected = "workspace built for")]
     fn workspace_of_another_model_is_refused() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/panda.urdf");
         let robot = fjm_urdf::load_urdf(&path).unwrap();
@@ -395,6 +577,94 @@ mod tests {
             .build();
         assert_eq!(all.n_shapes(), fewer.n_shapes());
         let mut ws = CollisionWorkspace::new(&robot.model, &fewer);
-        let _ = all.check(&robot.model, &mut ws, &[0.0; 7]);
+        let e = all.check(&robot.model, &mut ws, &[0.0; 7]).unwrap_err();
+        assert!(matches!(e, CheckError::Workspace { pairs: 49, model_pairs: 53, .. }), "{e:?}");
+        assert!(e.to_string().starts_with("workspace built for 7 bodies, 13 shapes and 49 pairs"), "{e}");
+    }
+
+    /// The capsule lower bound never exceeds the segment distance (here brute force on a fine
+    /// grid of both parameters, which can only overestimate it) and equals it to 1e-12 m,
+    /// also for parallel, nearly parallel, crossing and degenerate segments.
+    #[test]
+    fn segment_distance_lower_is_a_tight_lower_bound() {
+        let mut rng = fjm_dynamics::random::SplitMix64::new(3);
+        let mut v = |rng: &mut fjm_dynamics::random::SplitMix64| Vector::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+        let brute = |p1: Vector, q1: Vector, p2: Vector, q2: Vector| {
+            // Exact minimum over s of the distance to the second segment (point–segment
+            // projection is exact), on a fine grid of s refined by golden section.
+            let pd = |x: Vector| {
+                let d = q2 - p2;
+                let t = if d.length_squared() > 0.0 { ((x - p2).dot(d) / d.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+                x.distance(p2 + d * t)
+            };
+            let f = |s: f64| pd(p1 + (q1 - p1) * s);
+            let n = 2000;
+            let (mut best, mut at) = (f64::INFINITY, 0.0);
+            for i in 0..=n {
+                let s = i as f64 / n as f64;
+                if f(s) < best {
+                    (best, at) = (f(s), s);
+                }
+            }
+            let (mut lo, mut hi) = ((at - 1.0 / n as f64).max(0.0), (at + 1.0 / n as f64).min(1.0));
+            for _ in 0..200 {
+                let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+                if f(m1) <= f(m2) {
+                    hi = m2;
+                } else {
+                    lo = m1;
+                }
+            }
+            best.min(f(lo)).min(f(hi))
+        };
+        let mut cases = Vec::new();
+        for _ in 0..300 {
+            cases.push((v(&mut rng), v(&mut rng), v(&mut rng), v(&mut rng)));
+        }
+        for _ in 0..100 {
+            let (p, d, off) = (v(&mut rng), v(&mut rng), v(&mut rng) * 0.1);
+            let tilt = v(&mut rng) * 1e-9;
+            // Parallel and nearly parallel, overlapping or not.
+            cases.push((p, p + d, p + off + d * 0.3, p + off + d * 1.7));
+            cases.push((p, p + d, p + off + d * 0.3, p + off + (d + tilt) * 1.7));
+            // Crossing (distance 0) and degenerate (a point).
+            cases.push((p - d, p + d, p - off, p + off));
+            cases.push((p, p, p + off, p + off + d));
+            cases.push((p, p, p + off, p + off));
+        }
+        for (p1, q1, p2, q2) in cases {
+            let lb = segment_distance_lower(p1, q1, p2, q2);
+            let d = brute(p1, q1, p2, q2);
+            assert!(lb <= d + 1e-15, "lower bound {lb} above the distance {d}");
+            assert!(d - lb < 1e-12, "lower bound {lb}, distance {d}, {p1:?} {q1:?} {p2:?} {q2:?}");
+        }
+    }
+
+    /// A non-finite configuration (a diverged state) and one of the wrong length are errors
+    /// naming the entry, not a panic; the workspace stays usable.
+    #[test]
+    fn non_finite_or_short_configurations_are_errors() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/panda.urdf");
+        let robot = fjm_urdf::load_urdf(&path).unwrap();
+        let cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
+        let mut ws = CollisionWorkspace::new(&robot.model, &cm);
+        let mut q = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let good = cm.check(&robot.model, &mut ws, &q).unwrap();
+        for (index, value) in [(3, f64::NAN), (0, f64::INFINITY), (6, f64::NEG_INFINITY)] {
+            let mut bad = q;
+            bad[index] = value;
+            let e = cm.check(&robot.model, &mut ws, &bad).unwrap_err();
+            match e {
+                CheckError::NonFinite { index: i, value: v } => {
+                    assert_eq!(i, index);
+                    assert!(v.is_nan() == value.is_nan() && (v.is_nan() || v == value));
+                }
+                other => panic!("{other:?}"),
+            }
+            assert!(e.to_string().contains(&format!("q[{index}] = {value}")), "{e}");
+        }
+        assert_eq!(cm.check(&robot.model, &mut ws, &q[..6]).unwrap_err(), CheckError::Length { got: 6, nv: 7 });
+        q[0] += 0.0;
+        assert_eq!(cm.check(&robot.model, &mut ws, &q).unwrap(), good);
     }
 }

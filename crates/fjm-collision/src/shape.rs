@@ -22,7 +22,93 @@ pub(crate) struct LinkShape {
     pub(crate) shape: SharedShape,
     /// Bounding sphere in the shape frame: centre, radius.
     pub(crate) bound: (Vector, f64),
+    /// Bounding capsule in the shape frame.
+    pub(crate) capsule: Capsule,
 }
+
+/// A capsule (the points within `radius` of the segment `a`–`b`) that contains a shape: a
+/// second, tighter bound than the sphere for long shapes (cylinders, boxes).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Capsule {
+    pub(crate) a: Vector,
+    pub(crate) b: Vector,
+    pub(crate) radius: f64,
+}
+
+impl Capsule {
+    /// The capsule moved by `pose`.
+    pub(crate) fn at(&self, pose: &Pose) -> Capsule {
+        Capsule { a: pose.transform_point(self.a), b: pose.transform_point(self.b), radius: self.radius }
+    }
+
+    /// A lower bound on the distance of any two shapes the capsules contain (negative when
+    /// the capsules overlap), less 1e-9 m so that rounding cannot make it exceed the true
+    /// distance.
+    pub(crate) fn lower_bound(&self, other: &Capsule) -> f64 {
+        segment_distance_lower(self.a, self.b, other.a, other.b) - self.radius - other.radius - 1e-9
+    }
+}
+
+/// A bounding capsule of a shape in its own frame: a cylinder's axis segment and radius
+/// (parry's cylinders lie along y); a box's longest axis with the radius of its cross-section's
+/// half diagonal; the bounding sphere (a segment of length 0) for balls and hulls.
+pub(crate) fn capsule_of(shape: &SharedShape) -> Capsule {
+    if let Some(c) = shape.as_cylinder() {
+        let h = Vector::new(0.0, c.half_height, 0.0);
+        return Capsule { a: -h, b: h, radius: c.radius };
+    }
+    if let Some(c) = shape.as_cuboid() {
+        let e = c.half_extents;
+        let (axis, long, r) = if e.x >= e.y && e.x >= e.z {
+            (Vector::X, e.x, e.y.hypot(e.z))
+        } else if e.y >= e.z {
+            (Vector::Y, e.y, e.x.hypot(e.z))
+        } else {
+            (Vector::Z, e.z, e.x.hypot(e.y))
+        };
+        return Capsule { a: -axis * long, b: axis * long, radius: r };
+    }
+    let (c, r) = bound_of(shape);
+    Capsule { a: c, b: c, radius: r }
+}
+
+/// A lower bound on the distance of the segments `p1`–`q1` and `p2`–`q2`, equal to it up to
+/// rounding. The squared distance `f(s, t) = |p1 + s·d1 − p2 − t·d2|²` is a convex quadratic on
+/// the square `[0, 1]²`; a candidate `(s, t)` (the interior stationary point, else the best
+/// clamped point on an edge of the square) gives `f(s, t) ≥ min f`, and convexity gives
+/// `min f ≥ f(s, t) − max_y ∇f·(x − y)` over the square's corners `y` (the gap is 0 at the
+/// minimiser): the bound holds even where the candidate is poor (nearly parallel segments).
+pub(crate) fn segment_distance_lower(p1: Vector, q1: Vector, p2: Vector, q2: Vector) -> f64 {
+    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    let (a, e, f) = (d1.dot(d1), d2.dot(d2), d2.dot(r));
+    let c = d1.dot(r);
+    let clamp_s = |x: f64| if a > 0.0 { x.clamp(0.0, 1.0) } else { 0.0 };
+    let clamp_t = |x: f64| if e > 0.0 { x.clamp(0.0, 1.0) } else { 0.0 };
+    let b = d1.dot(d2);
+    let denom = a * e - b * b;
+    let (s, t) = if denom > 1e-6 * a * e {
+        let s = ((b * f - c * e) / denom).clamp(0.0, 1.0);
+        let t = (b * s + f) / e;
+        if t < 0.0 {
+            (clamp_s(-c / a), 0.0)
+        } else if t > 1.0 {
+            (clamp_s((b - c) / a), 1.0)
+        } else {
+            (s, t)
+        }
+    } else {
+        // (Nearly) parallel or degenerate: the best of the four endpoints against the other
+        // segment (a minimum lies on the square's edge, up to the small tilt).
+        let sq = |(s, t): (f64, f64)| (r + d1 * s - d2 * t).length_squared();
+        let cands = [(0.0, clamp_t(f / e)), (1.0, clamp_t((b + f) / e)), (clamp_s(-c / a), 0.0), (clamp_s((b - c) / a), 1.0)];
+        cands.into_iter().fold(cands[0], |best, x| if sq(x) < sq(best) { x } else { best })
+    };
+    let w = r + d1 * s - d2 * t;
+    let (gs, gt) = (2.0 * d1.dot(w), -2.0 * d2.dot(w));
+    let gap = gs * s + gt * t - gs.min(0.0) - gt.min(0.0);
+    (w.dot(w) - gap.max(0.0)).max(0.0).sqrt()
+}
+
 
 /// The bounding sphere of a shape in its own frame: centre, radius.
 pub(crate) fn bound_of(shape: &SharedShape) -> (Vector, f64) {

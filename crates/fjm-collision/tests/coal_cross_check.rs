@@ -61,7 +61,7 @@ fn fjm_distance(case: &Value, dir: &Path) -> f64 {
     assert!(cm.warnings().is_empty(), "{:?}", cm.warnings());
     assert_eq!(cm.n_pairs(), 1);
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
-    cm.check(&robot.model, &mut ws, &[0.0, 0.0]).min_clearance
+    cm.check(&robot.model, &mut ws, &[0.0, 0.0]).unwrap().min_clearance
 }
 
 #[test]

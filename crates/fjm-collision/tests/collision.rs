@@ -65,7 +65,7 @@ fn two_spheres_known_distance_and_penetration() {
     assert_eq!(cm.n_pairs(), 1);
     // Centres 0.5 + s apart, radii 0.1 and 0.25.
     for s in [0.3, 0.0, -0.2] {
-        let c = cm.check(&robot.model, &mut ws, &[s, 0.0]);
+        let c = cm.check(&robot.model, &mut ws, &[s, 0.0]).unwrap();
         let expected = 0.5 + s - 0.35;
         assert!((c.min_clearance - expected).abs() < 1e-9, "s = {s}: {} vs {expected}", c.min_clearance);
         assert_eq!(c.in_contact(), expected <= 0.0);
@@ -75,7 +75,7 @@ fn two_spheres_known_distance_and_penetration() {
         }
     }
     // Spinning about x moves the sphere on a circle of radius 0.5 around the slide axis.
-    let c = cm.check(&robot.model, &mut ws, &[0.0, std::f64::consts::FRAC_PI_2]);
+    let c = cm.check(&robot.model, &mut ws, &[0.0, std::f64::consts::FRAC_PI_2]).unwrap();
     let expected = 0.5f64.hypot(0.0) - 0.35;
     assert!((c.min_clearance - expected).abs() < 1e-9);
 }
@@ -88,15 +88,15 @@ fn three_link_arm_folded_back_collides_and_parallel_does_not() {
     assert_eq!(cm.n_pairs(), 1);
     let half_pi = std::f64::consts::FRAC_PI_2;
     // l3 parallel to l1, 0.2 above it: 0.2 − 0.04 apart.
-    let c = cm.check(&robot.model, &mut ws, &[0.3, half_pi, half_pi]);
+    let c = cm.check(&robot.model, &mut ws, &[0.3, half_pi, half_pi]).unwrap();
     assert!((c.min_clearance - 0.16).abs() < 1e-9, "{}", c.min_clearance);
     assert!(!c.in_contact());
     assert_eq!(cm.pair_names(c.closest.unwrap()), ("l1".into(), "l3".into()));
     // Folded further, l3 reaches through l1.
-    let c = cm.check(&robot.model, &mut ws, &[0.3, half_pi, 2.5]);
+    let c = cm.check(&robot.model, &mut ws, &[0.3, half_pi, 2.5]).unwrap();
     assert!(c.in_contact() && c.deepest.unwrap().depth > 0.0, "{c:?}");
     // Straight: 0.2 gap along the arm (l1 ends at 0.5, l3 starts at 0.7).
-    let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0, 0.0]);
+    let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0, 0.0]).unwrap();
     assert!((c.min_clearance - 0.2).abs() < 1e-9);
     // A disabled pair is not checked.
     let mut b = CollisionModelBuilder::new(&robot, &CollisionOptions::default()).unwrap();
@@ -112,7 +112,7 @@ fn planar2_folded_has_no_self_pair_adjacent_links_are_skipped() {
     let (cm, mut ws) = model(&robot);
     assert_eq!(cm.links_with_shapes(), ["link1", "link2"]);
     assert_eq!(cm.n_pairs(), 0);
-    let c = cm.check(&robot.model, &mut ws, &[0.0, 3.1]);
+    let c = cm.check(&robot.model, &mut ws, &[0.0, 3.1]).unwrap();
     assert!(!c.in_contact() && c.min_clearance == f64::INFINITY);
 }
 
@@ -126,7 +126,7 @@ fn panda_clear_and_colliding_configurations() {
     // configuration (both lie on joint 5's axis): a pair to disable, as an SRDF would.
     let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
     for q in [ready, [0.3, 0.2, -0.4, -1.0, 1.0, 2.5, -0.5]] {
-        let c = cm.check(&robot.model, &mut ws, &q);
+        let c = cm.check(&robot.model, &mut ws, &q).unwrap();
         assert_eq!(cm.pair_names(c.closest.unwrap()), ("panda_link4".into(), "panda_link6".into()));
         assert!((c.deepest.unwrap().depth - 0.021).abs() < 1e-9, "{c:?}");
     }
@@ -137,11 +137,11 @@ fn panda_clear_and_colliding_configurations() {
         .build();
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
     // The ready pose is free: the closest pair is upper arm (link 2) and forearm (link 4).
-    let c = cm.check(&robot.model, &mut ws, &ready);
+    let c = cm.check(&robot.model, &mut ws, &ready).unwrap();
     assert!(!c.in_contact() && c.min_clearance > 0.01, "{c:?}");
     assert_eq!(cm.pair_names(c.closest.unwrap()), ("panda_link2".into(), "panda_link4".into()));
     // Elbow folded to its limit, shoulder and wrist forward: the hand (link 7) is in link 1.
-    let c = cm.check(&robot.model, &mut ws, &[0.0, 0.5, 0.0, -3.0, 0.0, 0.5, 0.0]);
+    let c = cm.check(&robot.model, &mut ws, &[0.0, 0.5, 0.0, -3.0, 0.0, 0.5, 0.0]).unwrap();
     assert!(c.in_contact(), "{c:?}");
     assert_eq!(cm.pair_names(c.deepest.unwrap().pair), ("panda_link1".into(), "panda_link7".into()));
     assert!(c.deepest.unwrap().depth > 0.03);
@@ -152,9 +152,9 @@ fn ur5_home_is_clear_and_folded_elbow_collides() {
     let robot = shipped("ur5");
     let (cm, mut ws) = model(&robot);
     assert!(cm.warnings().is_empty());
-    let c = cm.check(&robot.model, &mut ws, &[0.0, -1.57, 1.57, -1.57, -1.57, 0.0]);
+    let c = cm.check(&robot.model, &mut ws, &[0.0, -1.57, 1.57, -1.57, -1.57, 0.0]).unwrap();
     assert!(!c.in_contact(), "{c:?} {:?}", c.closest.map(|p| cm.pair_names(p)));
-    let c = cm.check(&robot.model, &mut ws, &[0.0, -1.57, 3.0, 0.0, 0.0, 0.0]);
+    let c = cm.check(&robot.model, &mut ws, &[0.0, -1.57, 3.0, 0.0, 0.0, 0.0]).unwrap();
     assert!(c.in_contact());
     assert_eq!(cm.pair_names(c.deepest.unwrap().pair), ("upper_arm_link".into(), "wrist_2_link".into()));
 }
@@ -182,7 +182,7 @@ fn planar2_swing_hits_floor_at_analytic_time() {
     let mut first = None;
     for k in 0..3000 {
         let t = k as f64 * dt;
-        let c = cm.check(&robot.model, &mut ws, &[-omega * t, 0.0]);
+        let c = cm.check(&robot.model, &mut ws, &[-omega * t, 0.0]).unwrap();
         if c.in_contact() {
             first = Some((t, c));
             break;
@@ -222,7 +222,7 @@ fn obstacle_shapes_known_clearance() {
     // Self-collision off: only the 3 moving links × 3 obstacles.
     assert_eq!(cm.n_pairs(), 9);
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
-    let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0, 0.0]);
+    let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0, 0.0]).unwrap();
     // Post: axis z at y = 1.5, radius 0.05; the arm's end face at y = 1.2: 0.25.
     // Ball: 0.5 − 0.02 − 0.1 = 0.38. Crate top at z = −0.4: 0.38.
     assert!((c.min_clearance - 0.25).abs() < 1e-9, "{c:?}");
@@ -304,7 +304,7 @@ fn missing_mesh_gets_a_warning() {
     assert_eq!(cm.warnings().len(), 1);
     assert_eq!(cm.links_with_shapes(), ["base", "b"]);
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
-    let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0]);
+    let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0]).unwrap();
     assert!((c.min_clearance - 0.4).abs() < 1e-9, "{c:?}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -41,7 +41,7 @@ fn deep_contact_at(q: &[f64]) {
     let cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
     assert!(cm.warnings().is_empty(), "{:?}", cm.warnings());
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
-    let c = cm.check(&robot.model, &mut ws, q);
+    let c = cm.check(&robot.model, &mut ws, q).unwrap();
     let deepest = c.deepest.expect("in contact");
     assert_eq!(cm.pair_names(deepest.pair), ("link02".into(), "link04".into()));
     assert!((deepest.depth - 0.055).abs() < 1e-9, "depth {}", deepest.depth);

@@ -35,7 +35,7 @@ fn clearance(geometry: &str, ball: [f64; 3]) -> f64 {
     assert!(cm.warnings().is_empty(), "{:?}", cm.warnings());
     assert_eq!(cm.n_pairs(), 1);
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
-    cm.check(&robot.model, &mut ws, &[0.0, 0.0]).min_clearance
+    cm.check(&robot.model, &mut ws, &[0.0, 0.0]).unwrap().min_clearance
 }
 
 /// Ball positions around a shape of size ~`r`: far, near, in contact, at the centre.

@@ -34,7 +34,7 @@ fn check_without_contact_does_not_allocate() {
     let mut contacts = 0;
     let n = allocations(|| {
         for k in 0..300 {
-            contacts += usize::from(cm.check(&robot.model, &mut ws, &qs[k % 3]).in_contact());
+            contacts += usize::from(cm.check(&robot.model, &mut ws, &qs[k % 3]).unwrap().in_contact());
         }
     });
     assert_eq!(contacts, 0, "the configurations must be clear of contact");

@@ -20,9 +20,9 @@ fn ur5_stl_meshes_resolve_from_package_urls_and_warn_without_a_search_path() {
     assert!(cm.warnings().is_empty(), "{:?}", cm.warnings());
     assert_eq!(cm.n_shapes(), robot.collisions.len());
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
-    let c = cm.check(&robot.model, &mut ws, &[0.0, -1.57, 1.57, -1.57, -1.57, 0.0]);
+    let c = cm.check(&robot.model, &mut ws, &[0.0, -1.57, 1.57, -1.57, -1.57, 0.0]).unwrap();
     assert!(!c.in_contact() && c.min_clearance > 0.0 && c.min_clearance < 0.1, "{c:?}");
     // Elbow folded onto the upper arm.
-    let c = cm.check(&robot.model, &mut ws, &[0.0, -1.57, 3.0, 0.0, 0.0, 0.0]);
+    let c = cm.check(&robot.model, &mut ws, &[0.0, -1.57, 3.0, 0.0, 0.0, 0.0]).unwrap();
     assert!(c.in_contact(), "{c:?}");
 }
