@@ -177,7 +177,7 @@ fn collision_report(robot: &Robot, q: &[f64], args: &CheckArgs) -> Result<Collis
     }
     let cm = builder.build();
     let mut ws = CollisionWorkspace::new(&robot.model, &cm);
-    let c = cm.check(&robot.model, &mut ws, q);
+    let c = cm.check(&robot.model, &mut ws, q).map_err(|e| CliError::input(format!("--q: {e}")))?;
     let min_clearance = c.closest.map(|p| {
         let (a, b) = cm.pair_names(p);
         (c.min_clearance, a.to_string(), b.to_string())

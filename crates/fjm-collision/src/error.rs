@@ -55,6 +55,17 @@ pub enum CheckError {
         /// Its value.
         value: f64,
     },
+    /// A shape lies farther from the world origin than [`crate::MAX_REACH`] (a finite but
+    /// diverged state, e.g. a prismatic joint at 1e200 m: the distance queries would overflow).
+    #[error("collision check: link `{link}` is {distance:e} m from the world origin, beyond {max:e} m")]
+    OutOfReach {
+        /// The link of the shape.
+        link: String,
+        /// Its shape's distance from the origin (m; may be +∞ or NaN).
+        distance: f64,
+        /// [`crate::MAX_REACH`].
+        max: f64,
+    },
     /// The configuration does not have one entry per joint.
     #[error("collision check at a configuration of {got} entries; the model has {nv} joints")]
     Length {

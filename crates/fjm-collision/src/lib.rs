@@ -69,4 +69,4 @@ pub use error::{CheckError, CollisionError};
 pub use inertia::{inertia_from_geometry, shape_mass_properties};
 pub use model::{CollisionModel, CollisionOptions};
 pub use obstacle::{Obstacle, ObstacleShape};
-pub use query::{signed_distance, Check, CollisionWorkspace, Contact, Pair};
+pub use query::{signed_distance, Check, CollisionWorkspace, Contact, Pair, MAX_REACH};

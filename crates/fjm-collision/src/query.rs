@@ -174,8 +174,9 @@ impl CollisionModel {
     ///
     /// # Errors
     /// [`CheckError`] if `q.len()` is not the model's number of joints, an entry of `q` is
-    /// not finite (e.g. the state of a diverging simulation), or `ws` was built for another
-    /// model (a different number of bodies, shapes or pairs).
+    /// not finite (e.g. the state of a diverging simulation), a shape lies beyond
+    /// [`MAX_REACH`] from the origin, or `ws` was built for another model (a different number
+    /// of bodies, shapes or pairs). The workspace stays usable.
     pub fn check(&self, model: &Model<f64>, ws: &mut CollisionWorkspace, q: &[f64]) -> Result<Check, CheckError> {
         if ws.body_pose.len() != model.nb() + 1 || ws.shape_pose.len() != self.shapes.len() || ws.pairs != self.n_pairs() {
             return Err(CheckError::Workspace {
@@ -203,6 +204,10 @@ impl CollisionModel {
             ws.shape_pose[s] = ws.body_pose[body] * shape.local;
             ws.shape_center[s] = ws.shape_pose[s].transform_point(shape.bound.0);
             ws.shape_capsule[s] = shape.capsule.at(&ws.shape_pose[s]);
+            let distance = ws.shape_pose[s].translation.length();
+            if !(distance <= MAX_REACH) {
+                return Err(CheckError::OutOfReach { link: shape.link.clone(), distance, max: MAX_REACH });
+            }
         }
         ws.contacts.clear();
         ws.pending.clear();
@@ -340,6 +345,10 @@ fn record(fold: &mut Fold, contacts: &mut Vec<Contact>, k: usize, pair: Pair, d:
         }
     }
 }
+
+/// How far from the world origin (m) a shape may be for a check: far beyond any robot's
+/// reach, far below where parry's distance queries overflow (~1e154 m).
+pub const MAX_REACH: f64 = 1e9;
 
 /// Largest gap (m) between parry's GJK distance (an upper bound: the distance of two points of
 /// the shapes) and the lower bound `−h(n)` along its direction below which the GJK distance
@@ -666,5 +675,36 @@ mod tests {
         assert_eq!(cm.check(&robot.model, &mut ws, &q[..6]).unwrap_err(), CheckError::Length { got: 6, nv: 7 });
         q[0] += 0.0;
         assert_eq!(cm.check(&robot.model, &mut ws, &q).unwrap(), good);
+    }
+
+    /// A finite configuration that throws a shape out of reach (a prismatic joint of a
+    /// diverged state) is an error naming the link, where parry's queries would overflow and
+    /// panic; within reach the same robot is checked.
+    #[test]
+    fn a_shape_out_of_reach_is_an_error() {
+        let robot = fjm_urdf::parse_urdf(
+            r#"<robot name="r">
+              <link name="base"><collision><geometry><box size="0.2 0.2 0.2"/></geometry></collision></link>
+              <link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+              <link name="slider">
+                <inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+                <collision><geometry><cylinder radius="0.05" length="0.3"/></geometry></collision>
+              </link>
+              <joint name="j1" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
+              <joint name="j2" type="prismatic"><parent link="a"/><child link="slider"/><axis xyz="1 0 0"/>
+                <limit lower="-1e300" upper="1e300" effort="1" velocity="1"/></joint>
+            </robot>"#,
+        )
+        .unwrap();
+        let cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
+        let mut ws = CollisionWorkspace::new(&robot.model, &cm);
+        let c = cm.check(&robot.model, &mut ws, &[0.0, 1.0]).unwrap();
+        assert!((c.min_clearance - (1.0 - 0.1 - 0.05)).abs() < 1e-9, "{}", c.min_clearance);
+        for x in [2e9, -1e200, 1e300] {
+            let e = cm.check(&robot.model, &mut ws, &[0.3, x]).unwrap_err();
+            assert!(matches!(&e, CheckError::OutOfReach { link, .. } if link == "slider"), "{e:?}");
+            assert!(e.to_string().contains("link `slider`"), "{e}");
+        }
+        assert_eq!(cm.check(&robot.model, &mut ws, &[0.0, 1.0]).unwrap(), c);
     }
 }

@@ -6,10 +6,12 @@
 use std::path::PathBuf;
 
 use fjm_collision::{
-    CollisionError, CollisionModel, CollisionModelBuilder, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape, Pair,
+    CheckError, CollisionError, CollisionModel, CollisionModelBuilder, CollisionOptions, CollisionWorkspace, Obstacle, ObstacleShape, Pair,
 };
 use fjm_dynamics::Model;
 use serde::{Deserialize, Serialize};
+
+use crate::Divergence;
 
 fn one() -> usize {
     1
@@ -284,12 +286,17 @@ impl CollisionMonitor {
 
     /// Checks control sample `k` at time `t` with link positions `q` when `k` is a multiple of
     /// `check_every`. Returns `true` when the run should stop (first contact with
-    /// `stop_at_first_contact`). Does not allocate while no pair is in contact.
-    pub fn sample(&mut self, k: usize, t: f64, q: &[f64]) -> bool {
+    /// `stop_at_first_contact`). Does not allocate.
+    ///
+    /// # Errors
+    /// [`CheckError`] when `q` cannot be checked (a diverged state: non-finite, or a shape
+    /// beyond [`fjm_collision::MAX_REACH`]); the statistics so far are kept unchanged and
+    /// [`Divergence::from_check`] turns it into the run's divergence.
+    pub fn sample(&mut self, k: usize, t: f64, q: &[f64]) -> Result<bool, CheckError> {
         if !k.is_multiple_of(self.every) {
-            return false;
+            return Ok(false);
         }
-        let c = self.cm.check(&self.model, &mut self.ws, q);
+        let c = self.cm.check(&self.model, &mut self.ws, q)?;
         self.checks += 1;
         if let Some(p) = c.closest {
             if self.min.is_none_or(|m| c.min_clearance < m.clearance) {
@@ -302,11 +309,11 @@ impl CollisionMonitor {
                 self.first = Some(FirstHit { t, pair: d.pair, depth: d.depth });
                 if self.stop {
                     self.stopped = true;
-                    return true;
+                    return Ok(true);
                 }
             }
         }
-        false
+        Ok(false)
     }
 
     /// The statistics so far.
@@ -325,6 +332,20 @@ impl CollisionMonitor {
             pairs: self.cm.n_pairs(),
             stopped_at_first_contact: self.stopped,
             warnings: self.cm.warnings().to_vec(),
+        }
+    }
+}
+
+impl Divergence {
+    /// The divergence a collision check at time `t` reveals when it cannot check the state:
+    /// a non-finite joint position is [`Divergence::State`] (`state_names` are the columns of
+    /// `x`, whose first entries are the joint positions); any other reason (a shape thrown
+    /// beyond [`fjm_collision::MAX_REACH`]) is [`Divergence::Collision`] with the check's
+    /// message.
+    pub fn from_check(t: f64, e: CheckError, state_names: &[String]) -> Self {
+        match e {
+            CheckError::NonFinite { index, .. } if index < state_names.len() => Divergence::State { t, index, name: state_names[index].clone() },
+            other => Divergence::Collision { t, reason: other.to_string() },
         }
     }
 }

@@ -142,6 +142,15 @@ pub enum Divergence {
         /// Its name.
         name: String,
     },
+    /// A collision check could not place the robot (a shape beyond
+    /// [`fjm_collision::MAX_REACH`] from the origin: the state ran away while still finite).
+    #[error("diverged: {reason} (collision check at t = {})", round_time(*.t))]
+    Collision {
+        /// Sample time \[s\].
+        t: f64,
+        /// The check's message.
+        reason: String,
+    },
 }
 
 /// A time rounded to 1 ns for messages (`0.1021`, not `0.10210000000000001`).
@@ -153,7 +162,7 @@ impl Divergence {
     /// When it happened \[s\].
     pub fn time(&self) -> f64 {
         match self {
-            Divergence::State { t, .. } | Divergence::Input { t, .. } | Divergence::Internal { t, .. } => *t,
+            Divergence::State { t, .. } | Divergence::Input { t, .. } | Divergence::Internal { t, .. } | Divergence::Collision { t, .. } => *t,
         }
     }
 }
@@ -526,8 +535,13 @@ impl Simulation {
             lp.record(k, t, sink);
             samples += 1;
             if let Some(c) = collision.as_deref_mut() {
-                if c.sample(k, t, &lp.x[..n]) {
-                    break;
+                match c.sample(k, t, &lp.x[..n]) {
+                    Ok(false) => {}
+                    Ok(true) => break,
+                    Err(e) => {
+                        divergence = Some(Divergence::from_check(t, e, &lp.state_names));
+                        break;
+                    }
                 }
             }
             if k == lp.clock.intervals {

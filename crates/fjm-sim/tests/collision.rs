@@ -120,3 +120,50 @@ fn srdf_pairs_are_disabled_and_a_missing_srdf_is_named() {
     assert!(e.key() == "collision.srdf" && e.to_string().contains("missing.srdf"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A run that diverges (a destabilising disturbance) with collision checks on every sample
+/// ends with the divergence, not a panic in the checks; the samples and the collision
+/// statistics up to it are kept, in `summary.json` too.
+#[test]
+fn a_diverging_run_with_collision_checks_ends_with_the_divergence() {
+    let diverge = "[disturbances]\nlink_uncertainty = [{ kind = \"state_norm\", c = -1e3 }, { kind = \"zero\" }]\n";
+    let l = load(&scenario(&format!("{FLOOR}{diverge}"))).unwrap();
+    let ev = evaluate(&l).unwrap();
+    let d = ev.divergence.as_ref().expect("the run diverges");
+    assert!(matches!(d, fjm_sim::Divergence::State { .. }), "{d}");
+    assert!(ev.record.len() > 1 && ev.record.len() < 2001, "{} samples", ev.record.len());
+    let c = ev.collision.as_ref().expect("collision summary");
+    assert_eq!(c.checks, ev.record.len());
+    assert!(c.min_clearance.is_some_and(f64::is_finite));
+    let dir = scratch("coll-diverge");
+    let rep = execute(&l, &ExecuteOptions { out_dir: dir.clone(), plots: Some(false), force: false, ..Default::default() }).unwrap();
+    assert_eq!(rep.summary.status, fjm_sim::Status::Diverged);
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(v["status"], "diverged");
+    assert_eq!(v["error"]["kind"], "state");
+    assert_eq!(v["collision"]["checks"].as_u64().unwrap() as usize, ev.record.len());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The monitor given a non-finite state (what a diverged run holds) returns the check's error
+/// naming the joint, keeps its statistics, and the error becomes the run's divergence naming
+/// the state column; a state thrown out of reach is a divergence too.
+#[test]
+fn the_monitor_reports_a_non_finite_state_as_an_error_not_a_panic() {
+    let l = load(&scenario(FLOOR)).unwrap();
+    let mut m = l.collision_monitor().unwrap().expect("a [collision] section");
+    assert_eq!(m.sample(0, 0.0, &[0.0, 0.0]), Ok(false));
+    let before = m.summary();
+    let e = m.sample(1, 0.001, &[0.1, f64::NAN]).unwrap_err();
+    assert!(matches!(e, fjm_collision::CheckError::NonFinite { index: 1, .. }), "{e:?}");
+    assert_eq!(m.summary(), before, "a failed check leaves the statistics as they were");
+    let names: Vec<String> = ["q_1", "q_2", "theta_1", "theta_2"].iter().map(|s| s.to_string()).collect();
+    let d = fjm_sim::Divergence::from_check(0.001, e, &names);
+    assert_eq!(d, fjm_sim::Divergence::State { t: 0.001, index: 1, name: "q_2".into() });
+    assert!(d.to_string().contains("`q_2`"), "{d}");
+    let e = m.sample(2, 0.002, &[f64::INFINITY, 0.0]).unwrap_err();
+    assert!(matches!(e, fjm_collision::CheckError::NonFinite { index: 0, .. }), "{e:?}");
+    // Still usable afterwards.
+    assert_eq!(m.sample(3, 0.003, &[0.0, 0.0]), Ok(false));
+    assert_eq!(m.summary().checks, 2);
+}
