@@ -115,7 +115,7 @@ fn check_json_reports_clearance_and_contacts_at_full_precision_with_the_shipped_
     let cm = fjm_collision::CollisionModel::new(&panda, &fjm_collision::CollisionOptions::default()).unwrap();
     let mut ws = fjm_collision::CollisionWorkspace::new(&panda.model, &cm);
     let qv: Vec<f64> = q.split(',').map(|x| x.parse().unwrap()).collect();
-    let lib = cm.check(&panda.model, &mut ws, &qv);
+    let lib = cm.check(&panda.model, &mut ws, &qv).unwrap();
     assert_eq!(c["min_clearance"].as_f64().unwrap(), lib.min_clearance);
     assert_eq!(depth, ws.contacts()[0].depth);
     assert!(c["min_clearance"].as_f64().unwrap() < 0.0);

@@ -12,14 +12,18 @@
 //!   [`CollisionWorkspace`] made from it fits it for good.
 //! - [`CollisionModel::check`]: one check at a configuration: the signed clearance of every
 //!   pair (distance when apart, minus the penetration depth when in contact), the minimum
-//!   and its pair, and the contacts. Pairs whose bounding spheres are farther apart than the
-//!   smallest clearance found so far are skipped (exact: they can be neither the minimum nor
-//!   in contact). Does not allocate while no pair is in contact (parry's
-//!   penetration depth, EPA, allocates its own buffers). Each of parry's answers is checked
-//!   against the shapes' support functions (a lower and an upper bound that must agree to
-//!   1e-10 m); a GJK distance that stopped short is polished near its direction, and a contact
-//!   answer that fails or does not hold up is replaced by the support-function signed
-//!   distance ([`penetration`]): exact to 1e-9 m, never a silent depth of 0.
+//!   and its pair, and the contacts; a non-finite configuration (a diverged state) is a
+//!   [`CheckError`], not a panic. Pairs are first bounded by their bounding spheres and
+//!   capsules: the pairs whose bounds overlap (the only ones that can be in contact) are
+//!   computed first, and a pair whose bound is at least the smallest clearance found so far
+//!   is skipped (exact: it can be neither the minimum nor in contact). One GJK per pair; for
+//!   overlapping shapes parry's penetration solver (EPA) starts from GJK's simplex and keeps
+//!   its buffers in the [`CollisionWorkspace`], so a check does not allocate once they have
+//!   grown. Each of parry's answers is checked against the shapes' support functions (a
+//!   lower and an upper bound that must agree to 1e-10 m); a GJK distance that stopped short
+//!   is polished near its direction, and a contact answer that fails or does not hold up is
+//!   replaced by the support-function signed distance ([`penetration`]): exact to 1e-9 m,
+//!   never a silent depth of 0.
 //! - [`inertia_from_geometry`]: mass properties of a link from its collision shapes at a
 //!   density (opt-in; for URDFs without `<inertial>`).
 //!

@@ -111,7 +111,8 @@ impl Obstacle {
             let (c, r) = bound_of(&shape);
             (at.transform_point(c), r)
         };
-        let capsule = if is_plane { Capsule { a: Vector::ZERO, b: Vector::ZERO, radius: f64::INFINITY } } else { capsule_of(&shape).at(&at) };
+        let capsule =
+            if is_plane { Capsule { a: Vector::ZERO, b: Vector::ZERO, radius: f64::INFINITY } } else { capsule_of(&shape).at(&at) };
         Ok(PlacedObstacle { pose: at, shape, bound, capsule, is_plane })
     }
 }

@@ -3,9 +3,9 @@
 
 use fjm_dynamics::{forward_kinematics, Model, Workspace};
 use parry3d_f64::math::{Pose, Rotation, Vector};
+use parry3d_f64::query;
 use parry3d_f64::query::epa::EPA;
 use parry3d_f64::query::gjk::{GJKResult, VoronoiSimplex};
-use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
 
 use crate::shape::{pose_of, Capsule};
@@ -163,10 +163,10 @@ impl CollisionModel {
     /// distance of the shapes they contain): the pairs whose bounds overlap (the only ones
     /// that can be in contact) are computed first, then the others in order, each skipped when
     /// its bound is at least the smallest clearance found so far (exact: it can be neither the
-    /// minimum nor in contact). Does not allocate: parry's penetration solver (EPA) keeps its
-    /// buffers in `ws` (grown once by [`CollisionWorkspace::new`]; a pair needing more grows
-    /// them once), except on the rare pairs where its answer does not hold up and is retried
-    /// on a turned pair.
+    /// minimum nor in contact). Does not allocate once the buffers of parry's penetration
+    /// solver (EPA), kept in `ws`, have grown: [`CollisionWorkspace::new`] grows them on a
+    /// pair that runs EPA to its iteration limit, and a pass over 1000 seeded Panda
+    /// configurations (most in contact) leaves a second pass allocation-free (tests/no_alloc.rs).
     ///
     /// Every finite `q` gets a signed clearance for every pair, exact to 1e-9 m: the
     /// support-function search behind parry's answers cannot fail, so there is no "depth
@@ -205,7 +205,7 @@ impl CollisionModel {
             ws.shape_center[s] = ws.shape_pose[s].transform_point(shape.bound.0);
             ws.shape_capsule[s] = shape.capsule.at(&ws.shape_pose[s]);
             let distance = ws.shape_pose[s].translation.length();
-            if !(distance <= MAX_REACH) {
+            if distance.is_nan() || distance > MAX_REACH {
                 return Err(CheckError::OutOfReach { link: shape.link.clone(), distance, max: MAX_REACH });
             }
         }
@@ -219,7 +219,8 @@ impl CollisionModel {
             let (c, r) = self.placed[o].bound;
             ws.lower[n_self + k] = ws.shape_center[s].distance(c) - self.shapes[s].bound.1 - r;
         }
-        let mut fold = Fold { out: Check { min_clearance: f64::INFINITY, closest: None, n_contacts: 0, deepest: None }, closest_k: usize::MAX };
+        let mut fold =
+            Fold { out: Check { min_clearance: f64::INFINITY, closest: None, n_contacts: 0, deepest: None }, closest_k: usize::MAX };
         // First the pairs whose bounding spheres and capsules overlap, in order (every
         // contact is among them, so the contacts stay in the model's order); then the others,
         // each skipped when its bound is at least the smallest clearance so far (it can be
@@ -381,7 +382,18 @@ fn answer(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, epa: &mut EP
         if let (Some(g1), Some(g2)) = (s1.as_support_map(), s2.as_support_map()) {
             let pos12 = p1.inv_mul(p2);
             let mut simplex = VoronoiSimplex::new();
-            match query::details::closest_points_support_map_support_map_with_params(&pos12, g1, g2, f64::MAX, &mut simplex, None) {
+            // Started along the centre line as parry's contact query starts it: for overlapping
+            // shapes GJK then ends on the same simplex, and EPA gives the same answer as
+            // parry's contact query (started the other way, EPA's answers fail the check in
+            // `holds` several times as often).
+            match query::details::closest_points_support_map_support_map_with_params(
+                &pos12,
+                g1,
+                g2,
+                f64::MAX,
+                &mut simplex,
+                Some(pos12.translation),
+            ) {
                 // Both points in shape 1's frame.
                 GJKResult::ClosestPoints(a, b, _) => return Answer::Apart(p1.transform_point(a), p1.transform_point(b)),
                 GJKResult::Intersection => {
@@ -393,7 +405,8 @@ fn answer(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, epa: &mut EP
             }
         }
     }
-    let cp = query::closest_points(p1, s1.as_ref(), p2, s2.as_ref(), f64::MAX).expect("parry supports closest points between these convex shapes");
+    let cp = query::closest_points(p1, s1.as_ref(), p2, s2.as_ref(), f64::MAX)
+        .expect("parry supports closest points between these convex shapes");
     if let query::ClosestPoints::WithinMargin(a, b) = cp {
         return Answer::Apart(a, b);
     }
@@ -408,7 +421,14 @@ fn penetration_answer(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape, 
             let pos12 = p1.inv_mul(p2);
             let mut simplex = VoronoiSimplex::new();
             // GJK as parry's contact query runs it (prediction 0), then EPA in `epa`.
-            return match query::details::closest_points_support_map_support_map_with_params(&pos12, g1, g2, 0.0, &mut simplex, None) {
+            return match query::details::closest_points_support_map_support_map_with_params(
+                &pos12,
+                g1,
+                g2,
+                0.0,
+                &mut simplex,
+                Some(pos12.translation),
+            ) {
                 GJKResult::ClosestPoints(a, b, n) => Some((p1.rotation * n, (b - a).dot(n))),
                 GJKResult::Intersection => epa.closest_points(&pos12, g1, g2, &simplex).map(|(a, b, n)| (p1.rotation * n, (b - a).dot(n))),
                 GJKResult::NoIntersection(_) | GJKResult::Proximity(_) => None,
@@ -559,10 +579,12 @@ mod tests {
                         (signed_distance(p1, s1, p2, s2), pair)
                     })
                     .collect();
-                let (dmin, pmin) = all.iter().copied().fold((f64::INFINITY, None), |acc, (d, p)| if d < acc.0 { (d, Some(p)) } else { acc });
+                let (dmin, pmin) =
+                    all.iter().copied().fold((f64::INFINITY, None), |acc, (d, p)| if d < acc.0 { (d, Some(p)) } else { acc });
                 assert_eq!(c.min_clearance, dmin);
                 assert_eq!(c.closest, pmin);
-                let contacts: Vec<Contact> = all.iter().filter(|(d, _)| *d <= 0.0).map(|&(d, pair)| Contact { pair, depth: 0.0 - d }).collect();
+                let contacts: Vec<Contact> =
+                    all.iter().filter(|(d, _)| *d <= 0.0).map(|&(d, pair)| Contact { pair, depth: 0.0 - d }).collect();
                 assert_eq!(ws.contacts(), &contacts[..]);
                 assert_eq!(c.n_contacts, contacts.len());
                 far_pairs += all.iter().filter(|(d, _)| *d > 0.3).count();
@@ -597,7 +619,8 @@ mod tests {
     #[test]
     fn segment_distance_lower_is_a_tight_lower_bound() {
         let mut rng = fjm_dynamics::random::SplitMix64::new(3);
-        let mut v = |rng: &mut fjm_dynamics::random::SplitMix64| Vector::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+        let v =
+            |rng: &mut fjm_dynamics::random::SplitMix64| Vector::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
         let brute = |p1: Vector, q1: Vector, p2: Vector, q2: Vector| {
             // Exact minimum over s of the distance to the second segment (point–segment
             // projection is exact), on a fine grid of s refined by golden section.

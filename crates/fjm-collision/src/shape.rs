@@ -109,7 +109,6 @@ pub(crate) fn segment_distance_lower(p1: Vector, q1: Vector, p2: Vector, q2: Vec
     (w.dot(w) - gap.max(0.0)).max(0.0).sqrt()
 }
 
-
 /// The bounding sphere of a shape in its own frame: centre, radius.
 pub(crate) fn bound_of(shape: &SharedShape) -> (Vector, f64) {
     let b = shape.compute_local_bounding_sphere();

@@ -344,7 +344,9 @@ impl Divergence {
     /// message.
     pub fn from_check(t: f64, e: CheckError, state_names: &[String]) -> Self {
         match e {
-            CheckError::NonFinite { index, .. } if index < state_names.len() => Divergence::State { t, index, name: state_names[index].clone() },
+            CheckError::NonFinite { index, .. } if index < state_names.len() => {
+                Divergence::State { t, index, name: state_names[index].clone() }
+            }
             other => Divergence::Collision { t, reason: other.to_string() },
         }
     }

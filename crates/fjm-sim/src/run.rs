@@ -162,7 +162,10 @@ impl Divergence {
     /// When it happened \[s\].
     pub fn time(&self) -> f64 {
         match self {
-            Divergence::State { t, .. } | Divergence::Input { t, .. } | Divergence::Internal { t, .. } | Divergence::Collision { t, .. } => *t,
+            Divergence::State { t, .. }
+            | Divergence::Input { t, .. }
+            | Divergence::Internal { t, .. }
+            | Divergence::Collision { t, .. } => *t,
         }
     }
 }
@@ -489,8 +492,10 @@ impl Simulation {
 
     /// [`Simulation::run`] with collision checks at the control samples (`None`: none at
     /// all); a monitor with `stop_at_first_contact` ends the run after the sample that found
-    /// the first contact (no divergence: the record simply ends there). The loop does not
-    /// allocate except for the penetration depth of pairs in contact (parry's EPA).
+    /// the first contact (no divergence: the record simply ends there); a state the check
+    /// cannot place ends the run with a [`Divergence`] ([`Divergence::from_check`]), the
+    /// samples so far kept. The loop does not allocate (the checks keep parry's penetration
+    /// buffers in the monitor's workspace, grown as they are first needed).
     ///
     /// # Panics
     /// As [`Simulation::run`].
