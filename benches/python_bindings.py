@@ -1,14 +1,20 @@
 """fjm's Python bindings against Pinocchio's (`pin` from PyPI), same URDF, same states.
 
-    python benches/python_bindings.py [--n 10000] [--repeat 7]
+    python benches/python_bindings.py [--n 10000] [--rounds 9] [--threads 2]
 
-Per single call from Python (median over repeats of a loop over N prepared states, so the
-binding overhead is included) of rnea, aba and mass_matrix on the Panda, for fjm and, when
-installed, pinocchio; then a batched fjm call over (N, 7) against a Python loop of single
-calls. Prints a Markdown table (benches/RESULTS.md, section "Python bindings").
+For rnea, aba and mass_matrix (crba) on the Panda, each round times, one after the other:
+  - fjm single: a Python loop of single calls over N prepared states (binding overhead included;
+    the states are a prepared list of row views, so no indexing is timed);
+  - pin single: the same loop with pinocchio, when installed;
+  - fjm batched on 1 thread and on `--threads` threads: one call on (N, 7) arrays.
+Times are medians over the rounds; every ratio is taken within a round and its median reported,
+so a change of machine load between rounds moves the ratios less than the times. The spread
+(max/min over rounds of the batched time) is printed: above 1.3 the machine was disturbed.
+Prints a Markdown table (benches/RESULTS.md, section "Python bindings").
 """
 
 import argparse
+import os
 import pathlib
 import platform
 import statistics
@@ -22,38 +28,36 @@ REPO = pathlib.Path(__file__).resolve().parents[1]
 URDF = REPO / "robots" / "panda" / "panda.urdf"
 
 
-def per_call(f, states, repeat):
-    """Median over `repeat` runs of the time per call [µs] of f over the states."""
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for s in states:
-            f(*s)
-        times.append((time.perf_counter() - t0) / len(states) * 1e6)
-    return statistics.median(times)
+def loop_time(f, states):
+    """Time per call [µs] of a Python loop of f over the states."""
+    t0 = time.perf_counter()
+    for s in states:
+        f(*s)
+    return (time.perf_counter() - t0) / len(states) * 1e6
 
 
-def batched(f, args, n, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f(*args)
-        times.append((time.perf_counter() - t0) / n * 1e6)
-    return statistics.median(times)
+def batch_time(f, args, n, threads):
+    """Time per state [µs] of one batched call on `threads` threads."""
+    fjm.set_threads(threads)
+    t0 = time.perf_counter()
+    f(*args)
+    return (time.perf_counter() - t0) / n * 1e6
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=10000)
-    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--rounds", type=int, default=9)
+    ap.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     a = ap.parse_args()
     robot = fjm.Robot.from_urdf(URDF)
     rng = np.random.default_rng(0)
     Q, V, A = rng.uniform(-1, 1, (3, a.n, robot.nv))
-    rows = {}
-    rows["rnea"] = [per_call(robot.rnea, list(zip(Q, V, A)), a.repeat)]
-    rows["aba"] = [per_call(robot.aba, list(zip(Q, V, A)), a.repeat)]
-    rows["mass_matrix"] = [per_call(robot.mass_matrix, [(q,) for q in Q], a.repeat)]
+    calls = {
+        "rnea": (robot.rnea, (Q, V, A)),
+        "aba": (robot.aba, (Q, V, A)),
+        "mass_matrix": (robot.mass_matrix, (Q,)),
+    }
     try:
         import pinocchio as pin
 
@@ -61,25 +65,53 @@ def main():
         data = model.createData()
         perm = [robot.joint_names.index(model.names[i]) for i in range(1, model.njoints)]
         Qp, Vp, Ap = (np.ascontiguousarray(X[:, perm]) for X in (Q, V, A))
-        rows["rnea"].append(per_call(lambda q, v, acc: pin.rnea(model, data, q, v, acc), list(zip(Qp, Vp, Ap)), a.repeat))
-        rows["aba"].append(per_call(lambda q, v, t: pin.aba(model, data, q, v, t), list(zip(Qp, Vp, Ap)), a.repeat))
-        rows["mass_matrix"].append(per_call(lambda q: pin.crba(model, data, q), [(q,) for q in Qp], a.repeat))
+        pin_calls = {
+            "rnea": (lambda q, v, acc: pin.rnea(model, data, q, v, acc), (Qp, Vp, Ap)),
+            "aba": (lambda q, v, t: pin.aba(model, data, q, v, t), (Qp, Vp, Ap)),
+            "mass_matrix": (lambda q: pin.crba(model, data, q), (Qp,)),
+        }
         pin_version = pin.__version__
     except ImportError:
-        pin_version = None
-    rows["rnea"].append(batched(robot.rnea, (Q, V, A), a.n, a.repeat))
-    rows["aba"].append(batched(robot.aba, (Q, V, A), a.n, a.repeat))
-    rows["mass_matrix"].append(batched(robot.mass_matrix, (Q,), a.n, a.repeat))
-    print(f"Panda (7 DoF), N = {a.n}, median of {a.repeat}; Python {platform.python_version()}, numpy {np.__version__}, "
-          f"fjm {fjm.__version__}, pinocchio {pin_version or 'not installed'}")
+        pin_calls, pin_version = {}, None
+    before = fjm.get_threads()
+    t = {name: {k: [] for k in ("fjm", "pin", "b1", "bt")} for name in calls}
+    for name, (f, args) in calls.items():  # warm-up
+        loop_time(f, list(zip(*(x[:100] for x in args))))
+        batch_time(f, args, a.n, a.threads)
+    for _ in range(a.rounds):
+        for name, (f, args) in calls.items():
+            states = list(zip(*args))
+            t[name]["fjm"].append(loop_time(f, states))
+            if name in pin_calls:
+                g, pargs = pin_calls[name]
+                t[name]["pin"].append(loop_time(g, list(zip(*pargs))))
+            t[name]["b1"].append(batch_time(f, args, a.n, 1))
+            t[name]["bt"].append(batch_time(f, args, a.n, a.threads))
+    fjm.set_threads(before)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(
+        f"Panda (7 DoF), N = {a.n}, {a.rounds} interleaved rounds (medians); Python {platform.python_version()}, "
+        f"numpy {np.__version__}, fjm {fjm.__version__}, pinocchio {pin_version or 'not installed'}, "
+        f"{os.cpu_count()} cores, load average {load:.2f} at the end"
+    )
     print()
-    print("| call | fjm single [µs/call] | pin single [µs/call] | fjm batched [µs/state] | batched vs fjm loop |")
-    print("|---|---|---|---|---|")
-    for name, r in rows.items():
-        single, rest = r[0], r[1:]
-        pin_t = f"{rest[0]:.2f}" if pin_version else "–"
-        b = rest[-1]
-        print(f"| {name} | {single:.2f} | {pin_t} | {b:.3f} | {single / b:.1f}× |")
+    tt = a.threads
+    print(
+        f"| call | fjm single [µs/call] | pin single [µs/call] | fjm batched, 1 thread [µs/state] | "
+        f"fjm batched, {tt} threads [µs/state] | batched 1 thread vs fjm loop | batched {tt} threads vs fjm loop | "
+        f"spread ({tt} threads) |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    med = statistics.median
+    for name, r in t.items():
+        pin_t = f"{med(r['pin']):.2f}" if r["pin"] else "–"
+        ratio1 = med([s / b for s, b in zip(r["fjm"], r["b1"])])
+        ratiot = med([s / b for s, b in zip(r["fjm"], r["bt"])])
+        spread = max(r["bt"]) / min(r["bt"])
+        print(
+            f"| {name} | {med(r['fjm']):.2f} | {pin_t} | {med(r['b1']):.3f} | {med(r['bt']):.3f} | "
+            f"{ratio1:.1f}× | {ratiot:.1f}× | {spread:.2f} |"
+        )
 
 
 if __name__ == "__main__":

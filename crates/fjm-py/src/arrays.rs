@@ -1,6 +1,7 @@
 //! numpy in and out: one vector `(w,)` or a batch `(N, w)` per argument, row-major data.
 
 use std::borrow::Cow;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use numpy::prelude::*;
 use numpy::{AllowTypeChange, PyArray1, PyArrayDyn, PyArrayLikeDyn};
@@ -99,15 +100,38 @@ pub fn out_shape(batch: Option<usize>, dims: &[usize]) -> Vec<usize> {
 /// Rows per thread below which a batch runs on one thread.
 const ROWS_PER_THREAD: usize = 64;
 
-/// Threads for a batch of `n` rows: `FJM_THREADS` (read once; default one per core, at most
-/// 16), at least [`ROWS_PER_THREAD`] rows each.
+/// Threads a batch may use; 0 until first asked (then `FJM_THREADS` or one per core).
+static THREADS: AtomicUsize = AtomicUsize::new(0);
+
+/// The most threads one batch uses: what [`set_threads`] set, else `FJM_THREADS` (read once),
+/// else one per core (at most 16).
+pub fn threads() -> usize {
+    match THREADS.load(Ordering::Relaxed) {
+        0 => {
+            let env = std::env::var("FJM_THREADS").ok().and_then(|v| v.trim().parse::<usize>().ok()).filter(|&t| t > 0);
+            let t = env.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |c| c.get()).min(16));
+            // A concurrent set_threads wins over the default.
+            match THREADS.compare_exchange(0, t, Ordering::Relaxed, Ordering::Relaxed) {
+                Ok(_) => t,
+                Err(set) => set,
+            }
+        }
+        t => t,
+    }
+}
+
+/// Sets the most threads one batch uses (at least 1).
+pub fn set_threads(n: usize) -> PyResult<()> {
+    if n == 0 {
+        return Err(value("set_threads: the number of threads must be at least 1, got 0".to_string()));
+    }
+    THREADS.store(n, Ordering::Relaxed);
+    Ok(())
+}
+
+/// Threads for a batch of `n` rows: at most [`threads`], at least [`ROWS_PER_THREAD`] rows each.
 fn threads_for(n: usize) -> usize {
-    static THREADS: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
-    let cores = *THREADS.get_or_init(|| {
-        let env = std::env::var("FJM_THREADS").ok().and_then(|v| v.trim().parse::<usize>().ok()).filter(|&t| t > 0);
-        env.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |c| c.get()).min(16))
-    });
-    cores.min(n / ROWS_PER_THREAD).max(1)
+    threads().min(n / ROWS_PER_THREAD).max(1)
 }
 
 /// Evaluates `f` on one input set or on a batch, then builds the result array.

@@ -38,5 +38,20 @@ fn _fjm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<run::RunData>()?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::sweep_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(set_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(get_threads, m)?)?;
     Ok(())
+}
+
+/// Sets the most threads one batched call splits its rows over (at least 1; the default is
+/// ``FJM_THREADS`` or one per core). Batches under 64 rows per thread use fewer threads.
+#[pyfunction]
+fn set_threads(n: usize) -> PyResult<()> {
+    arrays::set_threads(n)
+}
+
+/// The most threads one batched call uses (see ``set_threads``).
+#[pyfunction]
+fn get_threads() -> usize {
+    arrays::threads()
 }

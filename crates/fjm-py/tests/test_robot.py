@@ -97,10 +97,25 @@ def test_batched_calls_equal_looped_single_calls():
 
 def test_large_batches_split_over_threads_equal_looped_calls():
     robot = fjm.Robot.from_urdf(PANDA)
-    Q, V, A = np.random.default_rng(4).uniform(-1, 1, (3, 1001, robot.nv))  # > 64 rows per core, uneven split
+    Q, V, A = np.random.default_rng(4).uniform(-1, 1, (3, 1001, robot.nv))  # > 64 rows per thread, uneven split
     want = np.array([robot.rnea(q, v, a) for q, v, a in zip(Q, V, A)])
-    assert np.array_equal(robot.rnea(Q, V, A), want)
-    assert np.array_equal(robot.mass_matrix(Q), np.array([robot.mass_matrix(q) for q in Q]))
+    want_m = np.array([robot.mass_matrix(q) for q in Q])
+    before = fjm.get_threads()
+    try:
+        for t in (1, 2, 3, 7):
+            fjm.set_threads(t)
+            assert fjm.get_threads() == t
+            assert np.array_equal(robot.rnea(Q, V, A), want), t
+            assert np.array_equal(robot.mass_matrix(Q), want_m), t
+    finally:
+        fjm.set_threads(before)
+
+
+def test_set_threads_refuses_zero():
+    before = fjm.get_threads()
+    with pytest.raises(ValueError, match="at least 1, got 0"):
+        fjm.set_threads(0)
+    assert fjm.get_threads() == before
 
 
 def test_bad_shapes_and_values_are_value_errors():

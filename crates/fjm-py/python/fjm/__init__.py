@@ -30,6 +30,8 @@ from ._fjm import (
     UrdfError,
     _run,
     _sweep,
+    get_threads,
+    set_threads,
 )
 from ._result import RunResult
 
@@ -46,7 +48,9 @@ __all__ = [
     "RunResult",
     "ScenarioError",
     "UrdfError",
+    "get_threads",
     "run",
+    "set_threads",
     "sweep",
 ]
 

@@ -122,6 +122,15 @@ class RunData:
     def save(self, dir: PathOrText, *, plots: bool = False, mat: bool = False) -> List[str]: ...
     def save_mat(self, path: PathOrText, *, decimate: int = 1) -> str: ...
 
+def set_threads(n: int) -> None:
+    """Sets the most threads one batched call splits its rows over (at least 1; the default
+    is ``FJM_THREADS`` or one per core). Batches under 64 rows per thread use fewer threads."""
+    ...
+
+def get_threads() -> int:
+    """The most threads one batched call uses (see ``set_threads``)."""
+    ...
+
 def _run(
     scenario: Union[PathOrText, Mapping[str, Any]],
     overrides: Optional[Dict[str, Any]] = None,
