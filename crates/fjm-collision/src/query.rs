@@ -619,8 +619,7 @@ mod tests {
     #[test]
     fn segment_distance_lower_is_a_tight_lower_bound() {
         let mut rng = fjm_dynamics::random::SplitMix64::new(3);
-        let v =
-            |rng: &mut fjm_dynamics::random::SplitMix64| Vector::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+        let v = |rng: &mut fjm_dynamics::random::SplitMix64| Vector::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
         let brute = |p1: Vector, q1: Vector, p2: Vector, q2: Vector| {
             // Exact minimum over s of the distance to the second segment (point–segment
             // projection is exact), on a fine grid of s refined by golden section.
