@@ -26,8 +26,8 @@ use fjm_control::{ControllerSpec, CustomSpec};
 use serde::de::{self, DeserializeSeed, MapAccess, Unexpected, Visitor};
 use serde::{Deserialize, Deserializer, Serialize};
 
+use crate::error::ScenarioError;
 use crate::registry::Registry;
-use crate::scenario::ScenarioError;
 
 /// The controller names `fjm compare` knows, each a preset of one kind
 /// ([`fjm_control::preset_names`], made from `ControllerKind::ALL`).

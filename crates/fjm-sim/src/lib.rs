@@ -5,12 +5,14 @@
 //! | module | what |
 //! |---|---|
 //! | [`scenario`] | scenario files (TOML, strict): robot, plant perturbation, disturbances, reference, initial state, controller, timing, output |
+//! | [`error`] | [`ScenarioError`]: the key at fault and where, shared by everything that reads or builds a scenario |
 //! | [`run`] | the sampled-data loop: controller at its rate with zero-order hold, RK4 plant at a finer fixed step |
 //! | [`metrics`] | RMS/max errors, input, chattering, reaching and settling times, adaptive estimates  |
 //! | [`mat`] | MATLAB files (MAT level 5): `results.mat` of `fjm run --mat` and of the Python package |
 //! | [`output`] | `trajectory.csv` (streamed), `summary.json`, atomic writes, the staging directory of a run |
 //! | [`plot`] | PNG and SVG plots with min/max envelopes |
 //! | [`html_report`] | `report.html`: header, metrics, interactive plots and a 3-D replay in one self-contained page |
+//! | [`summary`] | what a finished run reports: `summary.json`'s [`Summary`] and the [`RunReport`] |
 //! | [`report`] | one scenario end to end |
 //! | [`registry`] | the controller and reference kinds a program adds (`kind = "my_smc"`), passed in as a value |
 //! | [`controllers`] | the optional `[controllers.<name>]` tables: gains of `fjm compare`'s other controllers |
@@ -31,6 +33,7 @@
 
 pub mod collision;
 pub mod controllers;
+pub mod error;
 pub mod html_report;
 pub mod mat;
 pub mod metrics;
@@ -42,6 +45,7 @@ pub mod report;
 pub mod robot;
 pub mod run;
 pub mod scenario;
+pub mod summary;
 pub mod sweep;
 
 pub use controllers::{ControllerTables, CONTROLLER_NAMES};

@@ -26,8 +26,8 @@ use std::path::Path;
 use serde_json::Value;
 
 use crate::output::{atomic_write, trajectory_header, written_indices};
-use crate::report::Summary;
 use crate::run::{Record, Sample, SampleSink};
+use crate::summary::Summary;
 
 /// The longest MATLAB identifier (`namelengthmax`).
 pub const NAME_MAX: usize = 63;

@@ -9,26 +9,10 @@ use fjm_control::{build_controller, sampled_loop_check, ControllerSpec, Referenc
 use fjm_plant::{FjmModel, PlantWorkspace};
 use serde::Serialize;
 
+use crate::error::ScenarioError;
 use crate::run::Simulation;
-use crate::scenario::{LoadedScenario, ScenarioError};
-
-/// How many instants after t = 0 the design and the check sample the reference at.
-pub const ALONG: usize = 16;
-
-/// The link configurations of the reference at `ALONG` evenly spaced instants of the run after
-/// t = 0 (`k T / ALONG`, k = 1 … ALONG); the controller design and the check use them.
-pub fn reference_configurations(reference: &mut dyn fjm_control::Reference, clock: &crate::run::Clock, n: usize) -> Vec<Vec<f64>> {
-    let duration = clock.intervals as f64 * clock.ts;
-    let mut x = vec![0.0; 4 * n];
-    let mut xd = vec![0.0; 4 * n];
-    (1..=ALONG)
-        .map(|k| {
-            reference.sample(duration * k as f64 / ALONG as f64, &mut x, &mut xd);
-            x[..n].to_vec()
-        })
-        .filter(|q| q.iter().all(|v| v.is_finite()))
-        .collect()
-}
+use crate::scenario::LoadedScenario;
+pub use crate::scenario::{reference_configurations, ALONG};
 
 /// The design target for suggested fixes: `|λ| Ts` of the fastest closed-loop mode.
 const FIX_TARGET: f64 = fjm_control::DEFAULT_POLE_LIMIT;

@@ -46,7 +46,7 @@ use fjm_plant::{Channel, CustomTerm, Disturbances, FjmModel, Term, UserTerm};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
-use crate::scenario::ScenarioError;
+use crate::error::ScenarioError;
 
 /// A user's reference-trajectory kind: the table of `[reference] kind = "…"` (without
 /// `kind`), read strictly by serde, checked without a model and built on the nominal model.
@@ -238,7 +238,8 @@ impl fmt::Debug for Registry {
     }
 }
 
-use crate::scenario::BUILTIN_REFERENCE_KINDS as BUILTIN_REFERENCES;
+/// The built-in reference kinds (a registered kind may not take their names).
+pub(crate) const BUILTIN_REFERENCE_KINDS: [&str; 2] = ["consistent", "explicit"];
 
 fn check_name(kind: &str) -> Result<(), RegistryError> {
     let ok = kind.chars().next().is_some_and(|c| c.is_ascii_alphabetic()) && kind.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
@@ -283,7 +284,7 @@ impl Registry {
     /// [`RegistryError`] for a built-in, repeated or malformed name.
     pub fn with_reference<R: ReferenceConfig>(mut self, kind: &str) -> Result<Self, RegistryError> {
         check_name(kind)?;
-        if BUILTIN_REFERENCES.contains(&kind) {
+        if BUILTIN_REFERENCE_KINDS.contains(&kind) {
             return Err(RegistryError::BuiltIn { kind: kind.to_string(), what: "reference" });
         }
         if self.references.contains_key(kind) {
@@ -378,7 +379,7 @@ impl Registry {
     }
 
     fn unknown_reference(&self, kind: &str) -> ScenarioError {
-        let kinds: Vec<&str> = BUILTIN_REFERENCES.iter().copied().chain(self.references.keys().map(String::as_str)).collect();
+        let kinds: Vec<&str> = BUILTIN_REFERENCE_KINDS.iter().copied().chain(self.references.keys().map(String::as_str)).collect();
         ScenarioError::Invalid {
             origin: String::new(),
             key: "reference.kind".into(),

@@ -29,9 +29,9 @@ use serde_json::{json, Value};
 use crate::metrics::{format_metric as num, format_optional_metric as opt, Metrics};
 use crate::output::atomic_write;
 use crate::plot::{Channel, PlotTrace};
-use crate::report::{RunReport, Status, Summary};
 use crate::run::Record;
 use crate::scenario::LoadedScenario;
+use crate::summary::{RunReport, Status, Summary};
 
 /// At most this many time buckets per plotted series.
 pub const PLOT_BUCKETS: usize = 2000;

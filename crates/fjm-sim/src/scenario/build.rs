@@ -8,12 +8,12 @@ use fjm_control::{ConsistentReference, Controller, DesignContext, ExplicitRefere
 use fjm_dynamics::{rnea, Workspace};
 use fjm_plant::{Channel, FjmModel, PlantError, StateMut, StateRef};
 
-use super::error::{invalid, ScenarioError};
 use super::validate::len_is;
 use super::{InitialSpec, MotorStart, ReferenceSpec, Scenario};
 use crate::collision::CollisionMonitor;
+use crate::error::{invalid, ScenarioError};
 use crate::registry::Registry;
-use crate::run::Simulation;
+use crate::run::{Clock, Simulation};
 
 /// A scenario with where it came from: the directory its relative paths start from and the
 /// text for error locations.
@@ -307,7 +307,7 @@ impl LoadedScenario {
         reference.sample(0.0, &mut x_des, &mut xdot_des);
         let x0 = initial_state(&sc.initial, &plant, &x_des, &xdot_des)?;
         let clock = sc.timing.clock()?;
-        let along = crate::precheck::reference_configurations(reference.as_mut(), &clock, n);
+        let along = reference_configurations(reference.as_mut(), &clock, n);
         let controller = make(&DesignContext { nominal: &nominal, q_design: &x_des[..n], ts: Some(clock.ts), along: &along })?;
         if controller.n() != n {
             return Err(invalid("controller", format!("`{}` is for {} joints, the robot has {n}", controller.name(), controller.n())));
@@ -349,4 +349,22 @@ fn initial_state(init: &InitialSpec, plant: &FjmModel, x_des: &[f64], xdot_des: 
         s.theta.copy_from_slice(&theta);
     }
     Ok(x)
+}
+
+/// How many instants after t = 0 the design and the check sample the reference at.
+pub const ALONG: usize = 16;
+
+/// The link configurations of the reference at `ALONG` evenly spaced instants of the run after
+/// t = 0 (`k T / ALONG`, k = 1 … ALONG); the controller design and the check use them.
+pub fn reference_configurations(reference: &mut dyn Reference, clock: &Clock, n: usize) -> Vec<Vec<f64>> {
+    let duration = clock.intervals as f64 * clock.ts;
+    let mut x = vec![0.0; 4 * n];
+    let mut xd = vec![0.0; 4 * n];
+    (1..=ALONG)
+        .map(|k| {
+            reference.sample(duration * k as f64 / ALONG as f64, &mut x, &mut xd);
+            x[..n].to_vec()
+        })
+        .filter(|q| q.iter().all(|v| v.is_finite()))
+        .collect()
 }

@@ -29,7 +29,6 @@
 //! [`Simulation`].
 
 mod build;
-mod error;
 mod sections;
 mod validate;
 
@@ -40,9 +39,8 @@ use fjm_control::ControllerSpec;
 use fjm_plant::Disturbances;
 use serde::{Deserialize, Serialize};
 
-pub use build::LoadedScenario;
-pub use error::ScenarioError;
-pub(crate) use sections::BUILTIN_REFERENCE_KINDS;
+pub use crate::error::ScenarioError;
+pub use build::{reference_configurations, LoadedScenario, ALONG};
 pub use sections::{
     InitialSpec, MetricsSpec, MimicSetting, MotorStart, OutputSpec, PerJoint, PlantSection, ReferenceSpec, RobotFiles, Timing,
     MAX_PLANT_STEPS,
@@ -51,8 +49,8 @@ pub use validate::{number_problem, MAX_MAGNITUDE};
 
 use crate::collision::CollisionSpec;
 use crate::controllers::ControllerTables;
+use crate::error::invalid;
 use crate::registry::Registry;
-use error::invalid;
 
 /// One closed-loop run, as written in a scenario file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -7,8 +7,9 @@ use fjm_control::{CustomSpec, LinkTrajectory, Signal};
 use fjm_plant::Perturbation;
 use serde::{Deserialize, Serialize};
 
-use super::error::{invalid, ScenarioError};
 use super::validate::positive;
+use crate::error::{invalid, ScenarioError};
+use crate::registry::BUILTIN_REFERENCE_KINDS;
 use crate::run::{Clock, Integrator};
 
 /// `[robot]`: the URDF and the drive side file, relative to the scenario file.
@@ -116,9 +117,6 @@ pub enum ReferenceSpec {
     /// A registered kind, with its table as written.
     Custom(CustomSpec),
 }
-
-/// The built-in reference kinds.
-pub(crate) const BUILTIN_REFERENCE_KINDS: [&str; 2] = ["consistent", "explicit"];
 
 /// The serde form of the built-in reference kinds.
 #[derive(Serialize, Deserialize)]

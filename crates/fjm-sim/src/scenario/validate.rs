@@ -5,8 +5,8 @@ use fjm_plant::PlantError;
 
 use fjm_toml::KeyIndex;
 
-use super::error::{invalid, ScenarioError};
 use super::{PerJoint, ReferenceSpec, Scenario};
+use crate::error::{invalid, ScenarioError};
 use crate::registry::Registry;
 
 pub(super) fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {

@@ -46,7 +46,7 @@ pub use plan::{ParamValues, Shard, SweepMode, SweepParam, SweepPlan, SweepPoint,
 pub use run::{run_points, run_points_until, Status};
 pub use summary::{summarize, Best, ColumnStats, SweepSummary};
 
-use crate::scenario::ScenarioError;
+use crate::error::ScenarioError;
 
 /// What can go wrong in a sweep or a merge. The messages name the argument or file, never a
 /// command-line flag (the CLI adds those).

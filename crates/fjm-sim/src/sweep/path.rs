@@ -3,7 +3,8 @@
 
 use super::plan::{SweepParam, SweepPoint};
 use super::SweepError;
-use crate::scenario::{LoadedScenario, ScenarioError};
+use crate::error::ScenarioError;
+use crate::scenario::LoadedScenario;
 
 /// One segment of a dotted path: a key and optional array indices.
 fn segments(path: &str) -> Result<Vec<(String, Vec<usize>)>, SweepError> {

@@ -1,4 +1,6 @@
-//! [`ScenarioError`]: what is wrong, at which dotted key, and where in the file.
+//! [`ScenarioError`]: what is wrong with a scenario, at which dotted key, and where in the file.
+//! Below [`scenario`](crate::scenario) and everything that reads or builds one (the registry,
+//! `[controllers]`, the pre-run check, sweeps), so each of them can name the key at fault.
 
 use std::path::PathBuf;
 
@@ -163,7 +165,7 @@ impl ScenarioError {
 }
 
 /// A validation error without file context (filled in by [`LoadedScenario`]).
-pub(super) fn invalid(key: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+pub(crate) fn invalid(key: impl Into<String>, message: impl Into<String>) -> ScenarioError {
     ScenarioError::Invalid { origin: String::new(), key: key.into(), message: message.into(), location: None }
 }
 
