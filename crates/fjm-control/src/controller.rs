@@ -1,6 +1,7 @@
 //! The one controller trait every controller implements, and the reference sample it reads.
 
-use crate::sampled_check::{numerical_law, LinearLaw};
+use nalgebra::DMatrix;
+
 use crate::signals::SignalLayout;
 
 /// The desired state at one instant: `x_des` and `ẋ_des` (both 4n, order `[q, θm, q̇, θ̇m]`).
@@ -61,4 +62,68 @@ pub trait Controller: Send {
     fn linear_law(&mut self, x_eq: &[f64], reference: &ReferenceSample<'_>) -> LinearLaw {
         numerical_law(self, x_eq, reference)
     }
+}
+
+/// A controller's linearized smooth part ([`sampled_check`](crate::sampled_check) explains its use).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearLaw {
+    /// `∂U/∂x` (n × 4n).
+    pub du_dx: DMatrix<f64>,
+    /// `∂U/∂ζ` (n × m).
+    pub du_dz: DMatrix<f64>,
+    /// `∂ζ̇/∂x` (m × 4n).
+    pub dzdot_dx: DMatrix<f64>,
+    /// `∂ζ̇/∂ζ` (m × m).
+    pub dzdot_dz: DMatrix<f64>,
+}
+
+/// The linear law of any controller by central finite differences of
+/// [`Controller::compute`] at `x_eq` with the internal states at their initial values (the
+/// default of [`Controller::linear_law`]). Steps `1e-8 · max(1, |v|)`: small enough to stay
+/// inside boundary layers.
+pub fn numerical_law<C: Controller + ?Sized>(ctrl: &mut C, x_eq: &[f64], reference: &ReferenceSample<'_>) -> LinearLaw {
+    let n = ctrl.n();
+    let nx = x_eq.len();
+    let m = ctrl.n_internal();
+    let mut z0 = vec![0.0; m];
+    ctrl.init_internal(0.0, x_eq, reference, &mut z0);
+    let (mut up, mut um) = (vec![0.0; n], vec![0.0; n]);
+    let (mut zp, mut zm) = (vec![0.0; m], vec![0.0; m]);
+    let mut law = LinearLaw {
+        du_dx: DMatrix::zeros(n, nx),
+        du_dz: DMatrix::zeros(n, m),
+        dzdot_dx: DMatrix::zeros(m, nx),
+        dzdot_dz: DMatrix::zeros(m, m),
+    };
+    let mut x = x_eq.to_vec();
+    for j in 0..nx {
+        let h = 1e-8 * x_eq[j].abs().max(1.0);
+        x[j] = x_eq[j] + h;
+        ctrl.compute(0.0, &x, reference, &z0, &mut up, &mut zp);
+        x[j] = x_eq[j] - h;
+        ctrl.compute(0.0, &x, reference, &z0, &mut um, &mut zm);
+        x[j] = x_eq[j];
+        for i in 0..n {
+            law.du_dx[(i, j)] = (up[i] - um[i]) / (2.0 * h);
+        }
+        for i in 0..m {
+            law.dzdot_dx[(i, j)] = (zp[i] - zm[i]) / (2.0 * h);
+        }
+    }
+    let mut z = z0.clone();
+    for j in 0..m {
+        let h = 1e-8 * z0[j].abs().max(1.0);
+        z[j] = z0[j] + h;
+        ctrl.compute(0.0, x_eq, reference, &z, &mut up, &mut zp);
+        z[j] = z0[j] - h;
+        ctrl.compute(0.0, x_eq, reference, &z, &mut um, &mut zm);
+        z[j] = z0[j];
+        for i in 0..n {
+            law.du_dz[(i, j)] = (up[i] - um[i]) / (2.0 * h);
+        }
+        for i in 0..m {
+            law.dzdot_dz[(i, j)] = (zp[i] - zm[i]) / (2.0 * h);
+        }
+    }
+    law
 }

@@ -29,7 +29,7 @@ pub enum ControlError {
         sigma_min: f64,
     },
     /// Unknown controller name.
-    #[error("unknown controller `{name}` (known: {})", crate::spec::preset_names().join(", "))]
+    #[error("unknown controller `{name}` (known: {})", crate::kind::preset_names().join(", "))]
     UnknownController {
         /// The name given.
         name: String,

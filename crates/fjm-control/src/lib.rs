@@ -14,6 +14,7 @@ pub mod config;
 pub mod controller;
 pub mod coordinates;
 pub mod error;
+pub mod kind;
 pub mod rafsmc;
 pub mod reference;
 pub mod sampled_check;
@@ -27,11 +28,12 @@ pub use config::{ControllerConfig, CustomSpec, DesignContext};
 pub use controller::{Controller, ReferenceSample};
 pub use coordinates::Coordinates;
 pub use error::ControlError;
+pub use kind::{preset_names, ControllerKind};
 pub use rafsmc::{Adaptation, BoundFunction, Rafsmc, RafsmcConfig, Switching};
 pub use reference::{ConsistentReference, ExplicitReference, LinkTrajectory, Reference, Signal, Waypoint};
 pub use sampled_check::{numerical_law, sampled_loop_check, LinearLaw, SampledLoopReport, Verdict, MARGINAL_POLE_TS};
 pub use signals::{EstimateKind, SignalLayout};
-pub use spec::{build_controller, preset_names, ControllerKind, ControllerSpec};
+pub use spec::{build_controller, ControllerSpec};
 pub use surface::{
     coupled_zero_dynamics, design_surface, link_rows, smooth_loop_report, SmoothLoopReport, SurfaceDesign, SurfaceSpec, DEFAULT_POLE_LIMIT,
     KAPPA_MAX,

@@ -8,6 +8,7 @@ use crate::baselines::{BlSmcConfig, CompositeConfig, PdConfig};
 use crate::config::{ControllerConfig, CustomSpec, DesignContext};
 use crate::controller::Controller;
 use crate::error::ControlError;
+pub use crate::kind::{preset_names, ControllerKind};
 use crate::rafsmc::RafsmcConfig;
 
 /// A controller and its gains, as a scenario's `[controller]` table
@@ -84,48 +85,7 @@ impl<'de> Deserialize<'de> for ControllerSpec {
     }
 }
 
-/// The built-in controller kinds: the one list that scenario files, presets, error messages
-/// and the CLI's help are made from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum ControllerKind {
-    /// The RAFSMC ([`Rafsmc`]).
-    Rafsmc,
-    /// Boundary-layer SMC ([`BlSmc`]).
-    BlSmc,
-    /// PD + feedforward ([`PdGravity`]).
-    Pd,
-    /// Composite control ([`Composite`]).
-    Composite,
-}
-
 impl ControllerKind {
-    /// Every built-in kind.
-    pub const ALL: [ControllerKind; 4] = [ControllerKind::Rafsmc, ControllerKind::BlSmc, ControllerKind::Pd, ControllerKind::Composite];
-
-    /// Its `kind = "…"` name.
-    pub fn name(self) -> &'static str {
-        match self {
-            ControllerKind::Rafsmc => "rafsmc",
-            ControllerKind::BlSmc => "bl_smc",
-            ControllerKind::Pd => "pd",
-            ControllerKind::Composite => "composite",
-        }
-    }
-
-    /// The kind of a name, if built in.
-    pub fn from_name(name: &str) -> Option<ControllerKind> {
-        Self::ALL.into_iter().find(|k| k.name() == name)
-    }
-
-    /// The named presets of this kind besides its own name: `rafsmc_paper` (the paper's
-    /// choices as printed) for RAFSMC.
-    pub fn extra_presets(self) -> &'static [&'static str] {
-        match self {
-            ControllerKind::Rafsmc => &["rafsmc_paper"],
-            _ => &[],
-        }
-    }
-
     /// The default gains of this kind.
     pub fn default_spec(self) -> ControllerSpec {
         match self {
@@ -135,12 +95,6 @@ impl ControllerKind {
             ControllerKind::Composite => ControllerSpec::Composite(CompositeConfig::default()),
         }
     }
-}
-
-/// The preset names, in order: each kind of [`ControllerKind::ALL`] followed by its
-/// [`ControllerKind::extra_presets`] (`rafsmc, rafsmc_paper, bl_smc, pd, composite`).
-pub fn preset_names() -> Vec<&'static str> {
-    ControllerKind::ALL.iter().flat_map(|k| std::iter::once(k.name()).chain(k.extra_presets().iter().copied())).collect()
 }
 
 impl ControllerSpec {
