@@ -2,8 +2,8 @@
 
 use nalgebra::{DMatrix, RealField};
 
-use crate::algorithms::BiasInertia;
 use crate::model::Model;
+use crate::spatial::BiasInertia;
 use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Transform};
 
 /// Scratch buffers for the algorithms, grouped by the stage that fills them. Build it once

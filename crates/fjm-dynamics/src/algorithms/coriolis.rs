@@ -12,76 +12,12 @@
 //! `T = ½([ω]×Ī − Ī[ω]× − [v]×[h]× − [h]×[v]× − [n]×)`, `n = Ī ω + h × v` (angular
 //! momentum about the origin), so sums over subtrees stay in that form.
 
-use nalgebra::{DMatrix, Matrix3, RealField, Vector3};
+use nalgebra::{DMatrix, RealField};
 
 use super::check_len;
 use crate::model::Model;
-use crate::spatial::{cross_columns, Force, Motion, RigidInertia};
+use crate::spatial::BiasInertia;
 use crate::workspace::Workspace;
-
-/// `B(I, v) = [t 0; [b]× 0]` (6×6 in blocks), the form every body's and every composite
-/// body's `B` takes.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct BiasInertia<T: RealField + Copy> {
-    /// Angular–angular block.
-    pub(crate) t: Matrix3<T>,
-    /// The linear–angular block is `[b]×`.
-    pub(crate) b: Vector3<T>,
-}
-
-impl<T: RealField + Copy> BiasInertia<T> {
-    pub(crate) fn zero() -> Self {
-        Self { t: Matrix3::zeros(), b: Vector3::zeros() }
-    }
-
-    /// `B(I, v)` for a rigid-body inertia and a motion in the same coordinates.
-    #[inline(always)]
-    pub(crate) fn new(i: &RigidInertia<T>, v: &Motion<T>) -> Self {
-        let (w, vl, h) = (&v.w, &v.v, &i.h);
-        // p = m v + ω × h;  n = Ī ω + h × v
-        let p = vl * i.m + w.cross(h);
-        let n = i.i * w + h.cross(vl);
-        // [ω]×Ī − Ī[ω]× = W + Wᵀ with W = [ω]×Ī (Ī symmetric)
-        let wi = cross_columns(w, &i.i);
-        // [v]×[h]× + [h]×[v]× = h vᵀ + v hᵀ − 2 (h·v) 1
-        let hv2 = h.dot(vl) * nalgebra::convert::<f64, T>(2.0);
-        let half = nalgebra::convert::<f64, T>(0.5);
-        let t = Matrix3::from_fn(|r, c| {
-            let sym = wi[(r, c)] + wi[(c, r)] - (h[r] * vl[c] + vl[r] * h[c]);
-            let diag = if r == c { hv2 } else { T::zero() };
-            // −[n]×
-            let nx = match (r, c) {
-                (0, 1) => n.z,
-                (0, 2) => -n.y,
-                (1, 0) => -n.z,
-                (1, 2) => n.x,
-                (2, 0) => n.y,
-                (2, 1) => -n.x,
-                _ => T::zero(),
-            };
-            (sym + diag + nx) * half
-        });
-        Self { t, b: -p }
-    }
-
-    /// `B m = [t ω; b × ω]`.
-    #[inline(always)]
-    pub(crate) fn mul_motion(&self, m: &Motion<T>) -> Force<T> {
-        Force { n: self.t * m.w, f: self.b.cross(&m.w) }
-    }
-
-    /// Angular part of `Bᵀ m = [tᵀ ω − b × v; 0]`.
-    #[inline(always)]
-    pub(crate) fn tr_mul_motion_n(&self, m: &Motion<T>) -> Vector3<T> {
-        self.t.tr_mul(&m.w) - self.b.cross(&m.v)
-    }
-
-    #[inline(always)]
-    pub(crate) fn add_assign(&mut self, o: &Self) {
-        self.t += o.t;
-        self.b += o.b;
-    }
-}
 
 /// Coriolis matrix `C(q, q̇)` (nv × nv) with `Ḋ = C + Cᵀ`. Does not allocate.
 ///
@@ -145,10 +81,10 @@ pub(crate) fn coriolis_matrix_tree<T: RealField + Copy>(model: &Model<T>, ws: &m
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::{Matrix6, Vector3};
+    use nalgebra::{Matrix3, Matrix6, Vector3};
 
     use super::*;
-    use crate::spatial::{rpy, skew, Transform};
+    use crate::spatial::{rpy, skew, Motion, RigidInertia, Transform};
 
     /// `B(I, v)` straight from the definition, with 6×6 matrices.
     fn b_reference(i6: &Matrix6<f64>, v: &Motion<f64>) -> Matrix6<f64> {

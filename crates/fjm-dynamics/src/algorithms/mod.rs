@@ -34,7 +34,6 @@ mod kinematics;
 mod reduced;
 mod rnea;
 
-pub(crate) use coriolis::BiasInertia;
 pub use reduced::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea};
 
 use nalgebra::{RealField, Vector3};
