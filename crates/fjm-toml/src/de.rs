@@ -18,7 +18,7 @@ use toml::de::DeValue;
 use toml::Spanned;
 
 use crate::document::SyntaxError;
-use crate::location::{abbreviate, closest, Location};
+use crate::location::{abbreviate, closest, join, Location};
 
 /// A value found where another was expected.
 #[derive(Clone, Debug, PartialEq)]
@@ -338,15 +338,6 @@ impl de::Error for Error {
     }
     fn duplicate_field(field: &'static str) -> Self {
         Error::new(ErrorKind::DuplicateKey { key: field.to_string() })
-    }
-}
-
-/// `prefix.key`, or `key` at the top.
-pub(crate) fn join(prefix: &str, key: &str) -> String {
-    if prefix.is_empty() {
-        key.to_string()
-    } else {
-        format!("{prefix}.{key}")
     }
 }
 

@@ -59,7 +59,7 @@ impl KeyIndex {
 
     fn walk_table(&mut self, t: &DeTable<'_>, prefix: &str) {
         for (k, v) in t.iter() {
-            let path = crate::de::join(prefix, k.get_ref());
+            let path = crate::location::join(prefix, k.get_ref());
             self.entries.push((path.clone(), k.span().start));
             self.walk_value(v, &path);
         }

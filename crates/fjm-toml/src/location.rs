@@ -1,4 +1,4 @@
-//! Line and column of a byte offset, "did you mean", short echoes of long values.
+//! Line and column of a byte offset, dotted keys, "did you mean", short echoes of long values.
 
 use std::fmt;
 
@@ -69,6 +69,15 @@ pub fn abbreviate(text: &str) -> String {
     }
     let head: String = text.chars().take(24).take_while(|c| *c != '\n').collect();
     format!("{head}… ({n} characters)")
+}
+
+/// `prefix.key`, or `key` at the top.
+pub(crate) fn join(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
 }
 
 #[cfg(test)]
