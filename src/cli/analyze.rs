@@ -8,8 +8,9 @@ use std::path::PathBuf;
 use clap::Args;
 use fjm_plant::{linearize, PlantWorkspace};
 
+use super::error::CliError;
+use super::numbers::{expect_len, parse_vector};
 use super::robot::load_fjm;
-use super::{expect_len, parse_vector, CliError};
 
 /// Arguments of `fjm analyze`.
 #[derive(Args, Debug, Clone)]

@@ -27,7 +27,7 @@ use fjm_dynamics::{aba, coriolis_matrix, crba, gravity, rnea, Model, Workspace};
 use nalgebra::DMatrix;
 
 use super::bench_rounds::{disturbance_warnings, summarize, time_rounds, Summary, Timed, WallClock};
-use super::CliError;
+use super::error::CliError;
 
 /// The algorithms timed, in report order.
 pub const ALGORITHMS: [&str; 5] = ["rnea", "crba", "aba", "coriolis_matrix", "gravity"];

@@ -32,7 +32,7 @@ use fjm_sim::{SampleSink, Simulation};
 
 use super::bench::{report, BenchArgs, Derived};
 use super::bench_rounds::{Summary, Timed};
-use super::CliError;
+use super::error::CliError;
 
 /// A `.toml` argument is a scenario.
 pub fn is_scenario(path: &Path) -> bool {

@@ -20,8 +20,8 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use fjm_urdf::Robot;
 
+use super::error::CliError;
 use super::robot::{load_drives, load_robot_with};
-use super::CliError;
 
 /// Arguments of `fjm check`.
 #[derive(Args, Debug, Clone)]
@@ -63,8 +63,8 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
     let robot = load_robot_with(&args.urdf, args.inertia_from_geometry, args.repair_inertia, args.mimic)?;
     let q = match &args.q {
         Some(s) => {
-            let q = super::parse_vector("--q", s)?;
-            super::expect_len("--q", &q, robot.model.nv())?;
+            let q = super::numbers::parse_vector("--q", s)?;
+            super::numbers::expect_len("--q", &q, robot.model.nv())?;
             Some(q)
         }
         None => None,

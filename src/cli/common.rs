@@ -10,7 +10,7 @@ use std::sync::Arc;
 use clap::Args;
 use fjm_sim::{LoadedScenario, Registry, SimError};
 
-use super::CliError;
+use super::error::CliError;
 
 /// The output options of `fjm run` and `fjm compare` (flattened into both; each names its own
 /// default directory in its `--out` help).

@@ -30,7 +30,7 @@ use fjm_sim::plot::{plot_compare, CompareRun};
 use fjm_sim::{execute, ControllerTables, ExecuteOptions, Registry, RunReport, Scenario, Status};
 
 use super::common::{load, sim_error, stop_flag, OutputArgs, INTERRUPTED};
-use super::CliError;
+use super::error::CliError;
 use fjm_sim::metrics::format_optional_metric as num;
 
 /// Arguments of `fjm compare`.

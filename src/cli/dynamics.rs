@@ -16,8 +16,9 @@ use fjm_dynamics::{aba, bias, coriolis_matrix, crba, gravity, rnea, Workspace};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
+use super::error::CliError;
+use super::numbers::{expect_len, parse_vector};
 use super::robot::load_robot_with;
-use super::{expect_len, parse_vector, CliError};
 
 /// Arguments of `fjm dynamics`.
 #[derive(Args, Debug, Clone)]

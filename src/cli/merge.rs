@@ -15,7 +15,7 @@ use clap::Args;
 use fjm_sim::output::{atomic_write, write_json};
 use fjm_sim::sweep::{merge, merge_inputs, summarize, to_csv, Manifest};
 
-use super::CliError;
+use super::error::CliError;
 
 /// Arguments of `fjm merge`.
 #[derive(Args, Debug, Clone)]

@@ -5,6 +5,8 @@
 
 use fjm_sim::scenario::number_problem;
 
+use super::error::CliError;
+
 /// `text` itself when short, else its first 24 characters and its length: an error line never
 /// echoes a 4,000-digit number whole.
 pub fn abbreviate(text: &str) -> String {
@@ -87,6 +89,34 @@ pub fn max_steps(s: &str) -> Result<f64, String> {
     } else {
         Err(format!("a step budget must be a whole number in [1, 1e15], got {}", abbreviate(s)))
     }
+}
+
+/// Parses a comma-separated list of numbers (each under [`problem`]'s rule), naming the option in the error.
+pub fn parse_vector(option: &str, s: &str) -> Result<Vec<f64>, CliError> {
+    s.split(',')
+        .map(|t| t.trim())
+        .enumerate()
+        .map(|(k, t)| {
+            if t.is_empty() {
+                return Err(CliError::input(format!("{option}: value {} is empty", k + 1)));
+            }
+            match t.parse::<f64>() {
+                Ok(v) => match problem(v) {
+                    None => Ok(v),
+                    Some(why) => Err(CliError::input(format!("{option}: value {} (`{}`) {why}", k + 1, abbreviate(t)))),
+                },
+                Err(_) => Err(CliError::input(format!("{option}: value {} (`{}`) is not a number", k + 1, abbreviate(t)))),
+            }
+        })
+        .collect()
+}
+
+/// Checks a vector's length against the number of joints.
+pub fn expect_len(option: &str, v: &[f64], n: usize) -> Result<(), CliError> {
+    if v.len() != n {
+        return Err(CliError::input(format!("{option}: expected {n} values (one per degree of freedom), got {}", v.len())));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -6,8 +6,9 @@ use std::path::PathBuf;
 use clap::Args;
 use fjm_plant::{DisturbanceInputs, PlantWorkspace};
 
+use super::error::CliError;
+use super::numbers::{expect_len, parse_vector};
 use super::robot::load_fjm;
-use super::{expect_len, parse_vector, CliError};
 
 /// Arguments of `fjm plant`.
 #[derive(Args, Debug, Clone)]

@@ -8,7 +8,7 @@ use fjm_plant::{DriveFileReport, FjmModel};
 use fjm_sim::LoadError;
 use fjm_urdf::{Robot, UrdfError};
 
-use super::CliError;
+use super::error::CliError;
 
 /// Reads the drive file for `robot`; its warnings (a placeholder gear ratio, …) are printed
 /// on stderr as `warning: …`.

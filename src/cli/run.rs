@@ -18,7 +18,7 @@ use clap::Args;
 use fjm_sim::{execute, ExecuteOptions, Registry, Status, Summary};
 
 use super::common::{load, sim_error, stop_flag, OutputArgs, INTERRUPTED};
-use super::CliError;
+use super::error::CliError;
 use fjm_sim::metrics::{format_metric as num, format_optional_metric as opt};
 
 /// Arguments of `fjm run`.

@@ -22,7 +22,7 @@ use fjm_sim::sweep::{header, run_points_until, summarize, to_csv, Manifest};
 use fjm_sim::{Shard, SweepError, SweepMode, SweepParam, SweepPlan};
 
 use super::common::{load, stop_flag, INTERRUPTED};
-use super::CliError;
+use super::error::CliError;
 /// Arguments of `fjm sweep`.
 #[derive(Args, Debug, Clone)]
 pub struct SweepArgs {
