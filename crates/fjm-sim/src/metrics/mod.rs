@@ -236,6 +236,7 @@ impl Metrics {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::run::Record;
     use std::f64::consts::PI;
 
     /// A 1-joint record with q_d = 0, θm_d = 0 and the given signals.
