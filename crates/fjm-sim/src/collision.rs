@@ -11,8 +11,6 @@ use fjm_collision::{
 use fjm_dynamics::Model;
 use serde::{Deserialize, Serialize};
 
-use crate::Divergence;
-
 fn one() -> usize {
     1
 }
@@ -290,8 +288,8 @@ impl CollisionMonitor {
     ///
     /// # Errors
     /// [`CheckError`] when `q` cannot be checked (a diverged state: non-finite, or a shape
-    /// beyond [`fjm_collision::MAX_REACH`]); the statistics so far are kept unchanged and
-    /// [`Divergence::from_check`] turns it into the run's divergence.
+    /// beyond [`fjm_collision::MAX_REACH`]); the statistics so far are kept unchanged, and
+    /// the run makes it its divergence.
     pub fn sample(&mut self, k: usize, t: f64, q: &[f64]) -> Result<bool, CheckError> {
         if !k.is_multiple_of(self.every) {
             return Ok(false);
@@ -332,22 +330,6 @@ impl CollisionMonitor {
             pairs: self.cm.n_pairs(),
             stopped_at_first_contact: self.stopped,
             warnings: self.cm.warnings().to_vec(),
-        }
-    }
-}
-
-impl Divergence {
-    /// The divergence a collision check at time `t` reveals when it cannot check the state:
-    /// a non-finite joint position is [`Divergence::State`] (`state_names` are the columns of
-    /// `x`, whose first entries are the joint positions); any other reason (a shape thrown
-    /// beyond [`fjm_collision::MAX_REACH`]) is [`Divergence::Collision`] with the check's
-    /// message.
-    pub fn from_check(t: f64, e: CheckError, state_names: &[String]) -> Self {
-        match e {
-            CheckError::NonFinite { index, .. } if index < state_names.len() => {
-                Divergence::State { t, index, name: state_names[index].clone() }
-            }
-            other => Divergence::Collision { t, reason: other.to_string() },
         }
     }
 }

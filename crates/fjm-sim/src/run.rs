@@ -153,6 +153,22 @@ pub enum Divergence {
     },
 }
 
+impl Divergence {
+    /// The divergence a collision check at time `t` reveals when it cannot check the state:
+    /// a non-finite joint position is [`Divergence::State`] (`state_names` are the columns of
+    /// `x`, whose first entries are the joint positions); any other reason (a shape thrown
+    /// beyond [`fjm_collision::MAX_REACH`]) is [`Divergence::Collision`] with the check's
+    /// message.
+    pub fn from_check(t: f64, e: fjm_collision::CheckError, state_names: &[String]) -> Self {
+        match e {
+            fjm_collision::CheckError::NonFinite { index, .. } if index < state_names.len() => {
+                Divergence::State { t, index, name: state_names[index].clone() }
+            }
+            other => Divergence::Collision { t, reason: other.to_string() },
+        }
+    }
+}
+
 /// A time rounded to 1 ns for messages (`0.1021`, not `0.10210000000000001`).
 fn round_time(t: f64) -> f64 {
     (t * 1e9).round() / 1e9
