@@ -19,7 +19,7 @@
 //! converge (docs/deviations.md §3).
 
 use fjm_plant::{link_side_scale, Block, FjmModel, PlantWorkspace};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{Controller, ReferenceSample};
@@ -231,19 +231,24 @@ impl RafsmcConfig {
     }
 }
 
-/// `out = C v`: per-joint sums when C is block-diagonal (`c_diag`), else a dense product.
+/// `out = C v`: per-joint sums when C is block-diagonal (`c_diag`: its four diagonals one
+/// after the other, in the order of v's blocks), else a dense product. Does not allocate.
 #[inline]
-fn apply_c(c_diag: &Option<[Vec<f64>; 4]>, c: &DMatrix<f64>, v: &DVector<f64>, out: &mut DVector<f64>) {
-    match c_diag {
-        Some(d) => {
-            let n = d[0].len();
-            for i in 0..n {
-                let k = |b: Block| b.index(n, i);
-                out[i] =
-                    d[0][i] * v[k(Block::Q)] + d[1][i] * v[k(Block::Theta)] + d[2][i] * v[k(Block::Qd)] + d[3][i] * v[k(Block::Thetad)];
-            }
+fn apply_c(c_diag: &[f64], c: &DMatrix<f64>, v: &[f64], out: &mut [f64]) {
+    let n = c_diag.len() / 4;
+    if n > 0 && out.len() == n {
+        let (d0, rest) = c_diag.split_at(n);
+        let (d1, rest) = rest.split_at(n);
+        let (d2, d3) = rest.split_at(n);
+        let (v0, rest) = v[..4 * n].split_at(n);
+        let (v1, rest) = rest.split_at(n);
+        let (v2, v3) = rest.split_at(n);
+        for i in 0..n {
+            out[i] = d0[i] * v0[i] + d1[i] * v1[i] + d2[i] * v2[i] + d3[i] * v3[i];
         }
-        None => out.gemv(1.0, c, v, 0.0),
+    } else {
+        let mut o = DVectorViewMut::from_slice(out, c.nrows());
+        o.gemv(1.0, c, &DVectorView::from_slice(v, c.ncols()), 0.0);
     }
 }
 
@@ -255,6 +260,18 @@ fn error_into(coords: Coordinates, n: usize, t_scale: &[f64], a: &[f64], b: &[f6
         *o = s * (ak - bk);
     }
     coords.map_in_place(n, out);
+}
+
+/// `aᵀ b` (a left-to-right sum).
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).fold(0.0, |acc, (x, y)| acc + x * y)
+}
+
+/// `‖a‖₂`.
+#[inline]
+fn norm(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
 }
 
 /// The RAFSMC controller with its nominal model and preallocated buffers.
@@ -270,9 +287,10 @@ pub struct Rafsmc {
     /// The same surface acting on T x̂ in fjm's order (`C P`; equal to `c` in fjm's
     /// coordinates): the linear analyses use it.
     c_fjm: DMatrix<f64>,
-    /// The four diagonal blocks of C (n each) when C is block-diagonal (an explicit diagonal
-    /// C, not `literal_2n`): then s and w are per-joint sums instead of dense products.
-    c_diag: Option<[Vec<f64>; 4]>,
+    /// The four diagonal blocks of C (n each, one after the other: 4n) when C is
+    /// block-diagonal (not `literal_2n`): then s and w are per-joint sums instead of dense
+    /// products. Empty otherwise.
+    c_diag: Vec<f64>,
     /// Diagonal of (C T B)⁻¹ when it is diagonal (C4 diagonal; empty otherwise).
     cb_inv_diag: Vec<f64>,
     /// (C T B)⁻¹ or its pseudo-inverse (n × m).
@@ -284,16 +302,16 @@ pub struct Rafsmc {
     limits: Vec<f64>,
     /// Control period (needed by [`Switching::Sampled`]).
     ts: Option<f64>,
-    // buffers
-    e: DVector<f64>,
-    zdot_e: DVector<f64>,
+    // buffers (plain slices: nalgebra's vector iterators cost several times a slice loop here)
+    e: Vec<f64>,
+    zdot_e: Vec<f64>,
     fnom: Vec<f64>,
-    v: DVector<f64>,
-    s: DVector<f64>,
-    w: DVector<f64>,
-    sw: DVector<f64>,
-    rhs: DVector<f64>,
-    u: DVector<f64>,
+    v: Vec<f64>,
+    s: Vec<f64>,
+    w: Vec<f64>,
+    sw: Vec<f64>,
+    rhs: Vec<f64>,
+    u: Vec<f64>,
     diag: Vec<f64>,
 }
 
@@ -372,8 +390,11 @@ impl Rafsmc {
         let limits = nominal.input_limits().to_vec();
         let ws = PlantWorkspace::new(&nominal);
         let cb_is_diag = m == n && (0..n).all(|i| (0..n).all(|j| i == j || cb_inv[(i, j)] == 0.0));
-        let c_diag = (!cfg.literal_2n && is_block_diagonal(&c))
-            .then(|| std::array::from_fn(|blk| (0..n).map(|i| c[(i, blk * n + i)]).collect::<Vec<f64>>()));
+        let c_diag = if !cfg.literal_2n && is_block_diagonal(&c) {
+            (0..4).flat_map(|blk| (0..n).map(move |i| (blk, i))).map(|(blk, i)| c[(i, blk * n + i)]).collect()
+        } else {
+            Vec::new()
+        };
         let cb_inv_diag = if cb_is_diag { (0..n).map(|i| cb_inv[(i, i)]).collect() } else { Vec::new() };
         Ok(Self {
             c_diag,
@@ -389,15 +410,15 @@ impl Rafsmc {
             t_scale,
             limits,
             ts,
-            e: DVector::zeros(4 * n),
-            zdot_e: DVector::zeros(4 * n),
+            e: vec![0.0; 4 * n],
+            zdot_e: vec![0.0; 4 * n],
             fnom: vec![0.0; 4 * n],
-            v: DVector::zeros(4 * n),
-            s: DVector::zeros(m),
-            w: DVector::zeros(m),
-            sw: DVector::zeros(m),
-            rhs: DVector::zeros(m),
-            u: DVector::zeros(n),
+            v: vec![0.0; 4 * n],
+            s: vec![0.0; m],
+            w: vec![0.0; m],
+            sw: vec![0.0; m],
+            rhs: vec![0.0; m],
+            u: vec![0.0; n],
             diag: vec![0.0; m + 2],
             nominal,
         })
@@ -447,13 +468,13 @@ impl Rafsmc {
 
     fn bound(&self, x: &[f64]) -> f64 {
         match self.cfg.bound {
-            BoundFunction::ErrorNorm => self.e.norm(),
-            BoundFunction::OnePlusErrorNorm => 1.0 + self.e.norm(),
+            BoundFunction::ErrorNorm => norm(&self.e),
+            BoundFunction::OnePlusErrorNorm => 1.0 + norm(&self.e),
             BoundFunction::StateNorm => match self.cfg.coordinates {
                 Coordinates::Fjm => x.iter().map(|v| v * v).sum::<f64>().sqrt(),
                 Coordinates::Paper => Coordinates::Paper.norm(self.n, &self.t_scale, x),
             },
-            BoundFunction::ErrorNormSquared => self.e.norm_squared(),
+            BoundFunction::ErrorNormSquared => dot(&self.e, &self.e),
         }
     }
 }
@@ -480,7 +501,7 @@ impl Controller for Rafsmc {
 
     fn init_internal(&mut self, _t0: f64, x0: &[f64], reference: &ReferenceSample<'_>, z: &mut [f64]) {
         let nx = 4 * self.n;
-        error_into(self.cfg.coordinates, self.n, &self.t_scale, x0, reference.x_des, self.e.as_mut_slice());
+        error_into(self.cfg.coordinates, self.n, &self.t_scale, x0, reference.x_des, &mut self.e);
         for (zk, e) in z[..nx].iter_mut().zip(self.e.iter()) {
             *zk = if self.cfg.start_on_surface { -e / self.cfg.k } else { 0.0 };
         }
@@ -492,28 +513,30 @@ impl Controller for Rafsmc {
         let nx = 4 * self.n;
         let cfg = &self.cfg;
         let (alpha, beta) = (z[nx], z[nx + 1]);
+        let k = cfg.k;
         // e = P T x̂;  ż = e + sig(e)^γ;  v = e + k z (so s = C v)
-        error_into(cfg.coordinates, self.n, &self.t_scale, x, reference.x_des, self.e.as_mut_slice());
-        for ((&e, v), &zk) in self.e.iter().zip(self.v.iter_mut()).zip(&z[..nx]) {
-            *v = e + cfg.k * zk;
-        }
+        let e = &mut self.e[..nx];
+        error_into(cfg.coordinates, self.n, &self.t_scale, x, reference.x_des, e);
         // The 4n fractional powers in one batch (crate::sig_power: exp(γ ln|e|), vectorised).
-        sig_pow(self.e.as_slice(), cfg.gamma, self.zdot_e.as_mut_slice());
-        for (zd, e) in self.zdot_e.iter_mut().zip(self.e.iter()) {
+        let zdot_e = &mut self.zdot_e[..nx];
+        sig_pow(e, cfg.gamma, zdot_e);
+        let v = &mut self.v[..nx];
+        for (((v, zd), &e), &zk) in v.iter_mut().zip(zdot_e.iter_mut()).zip(e.iter()).zip(&z[..nx]) {
             *zd += e;
+            *v = e + k * zk;
         }
-        apply_c(&self.c_diag, &self.c, &self.v, &mut self.s);
+        apply_c(&self.c_diag, &self.c, v, &mut self.s);
         // w = C [P T (f_nom − ẋ_des) + k (e + sig(e)^γ)]
         self.nominal.drift(&mut self.ws, x, &mut self.fnom);
-        error_into(cfg.coordinates, self.n, &self.t_scale, &self.fnom, reference.xdot_des, self.v.as_mut_slice());
-        for (v, zd) in self.v.iter_mut().zip(self.zdot_e.iter()) {
-            *v += cfg.k * zd;
+        error_into(cfg.coordinates, self.n, &self.t_scale, &self.fnom, reference.xdot_des, v);
+        for (v, &zd) in v.iter_mut().zip(zdot_e.iter()) {
+            *v += k * zd;
         }
-        apply_c(&self.c_diag, &self.c, &self.v, &mut self.w);
+        apply_c(&self.c_diag, &self.c, v, &mut self.w);
         // K = ρ + ‖C‖ (β̂ + α̂ h)
         let h = self.bound(x);
         let gain = cfg.rho + self.c_norm * (beta + alpha * h);
-        let s_norm = self.s.norm();
+        let s_norm = norm(&self.s);
         // sw(s); the term added to the input is K·sw(s)
         let mut k_sw = gain;
         match cfg.switching {
@@ -551,7 +574,7 @@ impl Controller for Rafsmc {
                 self.u[i] = self.cb_inv_diag[i] * self.rhs[i];
             }
         } else {
-            self.u.gemv(1.0, &self.cb_inv, &self.rhs, 0.0);
+            DVectorViewMut::from_slice(&mut self.u, self.n).gemv(1.0, &self.cb_inv, &DVectorView::from_slice(&self.rhs, self.m), 0.0);
         }
         let mut saturated = false;
         for ((out, &ui), &l) in u.iter_mut().zip(self.u.iter()).zip(&self.limits) {
@@ -559,7 +582,7 @@ impl Controller for Rafsmc {
             *out = ui.clamp(-l, l);
         }
         // Adaptive laws (34) with leakage, dead zone, projection and freezing.
-        let ssw = self.s.dot(&self.sw);
+        let ssw = dot(&self.s, &self.sw);
         let a = &cfg.adaptation;
         let adapt = !(a.freeze_when_saturated && saturated) && s_norm >= a.dead_zone;
         let (mut da, mut db) = if adapt { (a.k1 * self.c_norm * ssw * h, a.k2 * self.c_norm * ssw) } else { (0.0, 0.0) };
@@ -572,10 +595,10 @@ impl Controller for Rafsmc {
                 d
             }
         };
-        zdot[..nx].copy_from_slice(self.zdot_e.as_slice());
+        zdot[..nx].copy_from_slice(&self.zdot_e);
         zdot[nx] = project(alpha, da);
         zdot[nx + 1] = project(beta, db);
-        self.diag[..self.m].copy_from_slice(self.s.as_slice());
+        self.diag[..self.m].copy_from_slice(&self.s);
         self.diag[self.m] = gain;
         self.diag[self.m + 1] = h;
     }
