@@ -13,7 +13,8 @@
 //! one, growing with |ln|v|| because `γ ln|v|` is rounded to its own ulp: ≤ 2·10⁻¹³ over the
 //! whole range handled here, |v| ∈ [2⁻¹⁰²², 2¹⁰⁰⁰] (tested against `powf` at 1·10⁻¹², on a
 //! log-uniform sample of that range, for γ from 0.01 to 0.999). Zero, subnormal, larger, infinite
-//! and NaN entries go to `powf` in a second, scalar pass (`sig(0)^γ = 0`).
+//! and NaN entries go to `powf` in a second, scalar pass, run only when the first saw one
+//! (`sig(0)^γ = 0`).
 
 /// Smallest |v| of the fast path (the smallest normal number).
 const MIN_FAST: f64 = f64::MIN_POSITIVE;
@@ -98,12 +99,18 @@ fn exp_normal(y: f64) -> f64 {
 pub fn sig_pow(v: &[f64], gamma: f64, out: &mut [f64]) {
     assert_eq!(v.len(), out.len(), "sig_pow: {} inputs, {} outputs", v.len(), out.len());
     // Branch-free pass (vectorised): entries outside the fast range get a placeholder.
+    let mut rare = false;
     for (o, &x) in out.iter_mut().zip(v) {
         let a = x.abs();
-        let a = if (MIN_FAST..=MAX_FAST).contains(&a) { a } else { 1.0 };
+        let fast = (MIN_FAST..=MAX_FAST).contains(&a);
+        rare |= !fast;
+        let a = if fast { a } else { 1.0 };
         *o = exp_normal(gamma * ln_normal(a)).copysign(x);
     }
-    // The rare rest, exactly.
+    if !rare {
+        return;
+    }
+    // The rare rest (zero, subnormal, huge, non-finite), exactly.
     for (o, &x) in out.iter_mut().zip(v) {
         let a = x.abs();
         if !(MIN_FAST..=MAX_FAST).contains(&a) {

@@ -237,14 +237,102 @@ pub fn trajectory_csv(rec: &Record, decimate: usize) -> String {
     s
 }
 
-/// Writes a number as [`fmt_f64`] does, without allocating.
-fn write_f64(w: &mut impl std::io::Write, v: f64) -> std::io::Result<()> {
+/// Appends `v` to `out` exactly as [`fmt_f64`] writes it, without `std::fmt`: the shortest
+/// round-trip digits come from `zmij` (the digits `{}` and `{:e}` print: shortest, then
+/// closest), laid out as std does (plain decimal in [1e-4, 1e6), else `d.ddde±x` without a
+/// `+`). Zero and non-finite values go through std. Does not allocate once `out` has room.
+pub fn push_f64(out: &mut Vec<u8>, v: f64) {
     let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&a) {
-        write!(w, "{v}")
-    } else {
-        write!(w, "{v:e}")
+    if v == 0.0 || !v.is_finite() {
+        use std::io::Write as _;
+        let _ = write!(out, "{v}");
+        return;
     }
+    let mut buf = zmij::Buffer::new();
+    let text = buf.format_finite(v).as_bytes();
+    // text = [-] I [. F] [e [±] X]: the digits I F (without leading or trailing zeros) are
+    // D, and v = ±D · 10^p.
+    let (neg, text) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    let (mant, exp) = match text.iter().position(|&b| b == b'e' || b == b'E') {
+        Some(i) => (&text[..i], parse_exp(&text[i + 1..])),
+        None => (text, 0),
+    };
+    let mut digits = [0u8; 32];
+    let (mut nd, mut frac) = (0usize, 0i32);
+    let mut after_dot = false;
+    for &b in mant {
+        if b == b'.' {
+            after_dot = true;
+        } else if nd > 0 || b != b'0' {
+            digits[nd] = b;
+            nd += 1;
+            frac += i32::from(after_dot);
+        } else {
+            frac += i32::from(after_dot);
+        }
+    }
+    let mut p = exp - frac;
+    while nd > 1 && digits[nd - 1] == b'0' {
+        nd -= 1;
+        p += 1;
+    }
+    let d = &digits[..nd];
+    let x = p + nd as i32 - 1; // the scientific exponent
+    if neg {
+        out.push(b'-');
+    }
+    if (1e-4..1e6).contains(&a) {
+        if x >= 0 {
+            let int = (x + 1) as usize;
+            if nd <= int {
+                out.extend_from_slice(d);
+                out.extend(std::iter::repeat_n(b'0', int - nd));
+            } else {
+                out.extend_from_slice(&d[..int]);
+                out.push(b'.');
+                out.extend_from_slice(&d[int..]);
+            }
+        } else {
+            out.extend_from_slice(b"0.");
+            out.extend(std::iter::repeat_n(b'0', (-x - 1) as usize));
+            out.extend_from_slice(d);
+        }
+    } else {
+        out.push(d[0]);
+        if nd > 1 {
+            out.push(b'.');
+            out.extend_from_slice(&d[1..]);
+        }
+        out.push(b'e');
+        if x < 0 {
+            out.push(b'-');
+        }
+        let mut e = [0u8; 4];
+        let mut k = e.len();
+        let mut m = x.unsigned_abs();
+        loop {
+            k -= 1;
+            e[k] = b'0' + (m % 10) as u8;
+            m /= 10;
+            if m == 0 {
+                break;
+            }
+        }
+        out.extend_from_slice(&e[k..]);
+    }
+}
+
+/// The exponent after `e` in zmij's text (`-7`, `+16`, `16`).
+fn parse_exp(b: &[u8]) -> i32 {
+    let (sign, digits) = match b.split_first() {
+        Some((b'-', rest)) => (-1, rest),
+        Some((b'+', rest)) => (1, rest),
+        _ => (1, b),
+    };
+    sign * digits.iter().fold(0i32, |acc, &c| acc * 10 + i32::from(c - b'0'))
 }
 
 /// `trajectory.csv` written while the run proceeds: the header at creation, then every
@@ -259,6 +347,7 @@ pub struct TrajectoryWriter {
     decimate: usize,
     last: Vec<f64>,
     last_pending: bool,
+    row: Vec<u8>,
     rows: usize,
     error: Option<std::io::Error>,
 }
@@ -280,19 +369,25 @@ impl TrajectoryWriter {
             decimate: decimate.max(1),
             last: Vec::with_capacity(header.len()),
             last_pending: false,
+            // 25 bytes per number hold every f64 ("-2.2250738585072014e-308" is 24).
+            row: Vec::with_capacity(25 * header.len() + 1),
             rows: 0,
             error: None,
         })
     }
 
-    fn write_row(out: &mut impl std::io::Write, values: impl Iterator<Item = f64>) -> std::io::Result<()> {
-        for (i, v) in values.enumerate() {
+    /// One row from its parts (t, x, x_des, u, diagnostics, internal states), formatted into
+    /// `row` and written with one call.
+    fn write_row(out: &mut impl std::io::Write, row: &mut Vec<u8>, parts: &[&[f64]]) -> std::io::Result<()> {
+        row.clear();
+        for (i, &v) in parts.iter().flat_map(|p| p.iter()).enumerate() {
             if i > 0 {
-                out.write_all(b",")?;
+                row.push(b',');
             }
-            write_f64(out, v)?;
+            push_f64(row, v);
         }
-        out.write_all(b"\n")
+        row.push(b'\n');
+        out.write_all(row)
     }
 
     /// Rows written so far.
@@ -307,7 +402,7 @@ impl TrajectoryWriter {
     /// The first I/O error of the run, with the path.
     pub fn finish(mut self) -> std::io::Result<usize> {
         if self.error.is_none() && self.last_pending {
-            match Self::write_row(&mut self.out, self.last.iter().copied()) {
+            match Self::write_row(&mut self.out, &mut self.row, &[&self.last]) {
                 Ok(()) => self.rows += 1,
                 Err(e) => self.error = Some(e),
             }
@@ -326,16 +421,18 @@ impl SampleSink for TrajectoryWriter {
         if self.error.is_some() {
             return;
         }
-        let values = std::iter::once(s.t).chain(s.x.iter().chain(s.x_des).chain(s.u).chain(s.diag).chain(s.z).copied());
+        let parts: [&[f64]; 6] = [std::slice::from_ref(&s.t), s.x, s.x_des, s.u, s.diag, s.z];
         if s.k.is_multiple_of(self.decimate) {
-            match Self::write_row(&mut self.out, values) {
+            match Self::write_row(&mut self.out, &mut self.row, &parts) {
                 Ok(()) => self.rows += 1,
                 Err(e) => self.error = Some(e),
             }
             self.last_pending = false;
         } else {
             self.last.clear();
-            self.last.extend(values);
+            for p in parts {
+                self.last.extend_from_slice(p);
+            }
             self.last_pending = true;
         }
     }
@@ -372,6 +469,62 @@ mod tests {
         }
         assert_eq!(fmt_f64(1e-20), "1e-20");
         assert_eq!(fmt_f64(f64::NAN), "NaN");
+    }
+
+    /// SplitMix64, for the formatter test.
+    fn mix(state: &mut u64) -> u64 {
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    #[test]
+    fn push_f64_writes_what_fmt_f64_writes() {
+        let check = |v: f64| {
+            let mut out = Vec::new();
+            push_f64(&mut out, v);
+            assert_eq!(String::from_utf8(out).unwrap(), fmt_f64(v), "{v:e} (bits {:#x})", v.to_bits());
+        };
+        let mut specials = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            0.1 + 0.2,
+            1.0 / 3.0,
+        ];
+        // The layout's edges: 1e-4 and 1e6 and their neighbours, powers of ten, round numbers.
+        for k in -330..=310 {
+            let p = 10f64.powi(k);
+            specials.extend([p, -p, 1.5 * p, 9.999999999999999 * p, 123.0 * p]);
+            specials.extend([f64::from_bits(p.to_bits() + 1), f64::from_bits(p.to_bits().saturating_sub(1))]);
+        }
+        for v in [1e-4, 1e6, 0.0001, 999999.9999999999, 100.0, 1e5, 123456.0, 0.5, 2.0] {
+            specials.extend([v, -v, f64::from_bits(v.to_bits() + 1), f64::from_bits(v.to_bits() - 1)]);
+        }
+        for v in specials {
+            check(v);
+        }
+        let mut state = 7u64;
+        for i in 0..400_000 {
+            let r = mix(&mut state);
+            // Every bit pattern; values of a run (|v| in [1e-9, 1e6]); short decimals.
+            let v = match i % 3 {
+                0 => f64::from_bits(r),
+                1 => (r as f64 / u64::MAX as f64 * 50.0 - 30.0).exp2() * if r & 1 == 0 { 1.0 } else { -1.0 },
+                _ => (r % 2_000_001) as f64 / 1000.0 - 1000.0,
+            };
+            check(v);
+        }
     }
 
     #[test]

@@ -296,14 +296,16 @@ impl SampleSink for PlotTrace {
             self.in_last = 0;
         }
         let base = (self.t.len() - 1) * c;
-        for (ch, &x) in self.scratch.iter().enumerate() {
-            if x.is_finite() {
-                let o = base + ch;
-                self.lo[o] = self.lo[o].min(x);
-                self.hi[o] = self.hi[o].max(x);
-                self.sum[o] += x;
-                self.count[o] += 1;
-            }
+        // Branch-free over equal-length slices (the compiler vectorises it): a non-finite
+        // value leaves its channel's bucket as it was (min with +∞, max with −∞, + 0, + 0).
+        let (lo, hi) = (&mut self.lo[base..base + c], &mut self.hi[base..base + c]);
+        let (sum, count) = (&mut self.sum[base..base + c], &mut self.count[base..base + c]);
+        for ((((&x, lo), hi), sum), count) in self.scratch[..c].iter().zip(lo).zip(hi).zip(sum).zip(count) {
+            let ok = x.is_finite();
+            *lo = lo.min(if ok { x } else { f64::INFINITY });
+            *hi = hi.max(if ok { x } else { f64::NEG_INFINITY });
+            *sum += if ok { x } else { 0.0 };
+            *count += u32::from(ok);
         }
         self.in_last += 1;
         self.samples += 1;
