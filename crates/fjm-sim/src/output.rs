@@ -179,6 +179,15 @@ impl Drop for Staging {
 /// A number for CSV: the shortest text that reads back to the same `f64`, in scientific
 /// notation outside [1e-4, 1e6).
 pub fn fmt_f64(v: f64) -> String {
+    let mut out = Vec::with_capacity(25);
+    push_f64(&mut out, v);
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// What [`fmt_f64`] writes, through `std::fmt` (`{}` in [1e-4, 1e6), else `{:e}`): the same
+/// layout and number of digits; where two texts of that length read back to the same `f64`
+/// (17 digits, or a tie), the last digit may differ.
+pub fn fmt_f64_std(v: f64) -> String {
     let a = v.abs();
     if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&a) {
         format!("{v}")
@@ -237,10 +246,10 @@ pub fn trajectory_csv(rec: &Record, decimate: usize) -> String {
     s
 }
 
-/// Appends `v` to `out` exactly as [`fmt_f64`] writes it, without `std::fmt`: the shortest
-/// round-trip digits come from `zmij` (the digits `{}` and `{:e}` print: shortest, then
-/// closest), laid out as std does (plain decimal in [1e-4, 1e6), else `d.ddde±x` without a
-/// `+`). Zero and non-finite values go through std. Does not allocate once `out` has room.
+/// Appends [`fmt_f64`]'s text of `v` to `out`, without `std::fmt`: the shortest round-trip
+/// digits come from `zmij` (as many as std's `{}` and `{:e}` print), laid out as std does
+/// (plain decimal in [1e-4, 1e6), else `d.ddde-x`, no `+`; [`fmt_f64_std`]). Zero and
+/// non-finite values go through std. Does not allocate once `out` has room.
 pub fn push_f64(out: &mut Vec<u8>, v: f64) {
     let a = v.abs();
     if v == 0.0 || !v.is_finite() {
@@ -482,10 +491,22 @@ mod tests {
 
     #[test]
     fn push_f64_writes_what_fmt_f64_writes() {
-        let check = |v: f64| {
-            let mut out = Vec::new();
-            push_f64(&mut out, v);
-            assert_eq!(String::from_utf8(out).unwrap(), fmt_f64(v), "{v:e} (bits {:#x})", v.to_bits());
+        let mut last_digit = 0;
+        let mut check = |v: f64| {
+            let (ours, std) = (fmt_f64(v), fmt_f64_std(v));
+            if ours != std {
+                // Only ever the last digit of as many, and the text still reads back to v.
+                let (o, s) = (ours.as_bytes(), std.as_bytes());
+                let differ: Vec<usize> = (0..o.len().max(s.len())).filter(|&i| o.get(i) != s.get(i)).collect();
+                let end = std.find('e').unwrap_or(std.len());
+                assert!(
+                    ours.len() == std.len() && differ == [end - 1],
+                    "{v:e} (bits {:#x}): {ours} vs std {std}",
+                    v.to_bits()
+                );
+                last_digit += 1;
+            }
+            assert!(ours.parse::<f64>().unwrap().to_bits() == v.to_bits() || v.is_nan(), "{ours} does not read back to {v:e}");
         };
         let mut specials = vec![
             0.0,
@@ -508,7 +529,7 @@ mod tests {
             specials.extend([p, -p, 1.5 * p, 9.999999999999999 * p, 123.0 * p]);
             specials.extend([f64::from_bits(p.to_bits() + 1), f64::from_bits(p.to_bits().saturating_sub(1))]);
         }
-        for v in [1e-4, 1e6, 0.0001, 999999.9999999999, 100.0, 1e5, 123456.0, 0.5, 2.0] {
+        for v in [1e-4f64, 1e6, 0.0001, 999999.9999999999, 100.0, 1e5, 123456.0, 0.5, 2.0] {
             specials.extend([v, -v, f64::from_bits(v.to_bits() + 1), f64::from_bits(v.to_bits() - 1)]);
         }
         for v in specials {
@@ -525,6 +546,7 @@ mod tests {
             };
             check(v);
         }
+        assert!(last_digit < 400, "{last_digit} of 400 000 differ from std in their last digit");
     }
 
     #[test]
