@@ -251,7 +251,6 @@ pub fn trajectory_csv(rec: &Record, decimate: usize) -> String {
 /// (plain decimal in [1e-4, 1e6), else `d.ddde-x`, no `+`; [`fmt_f64_std`]). Zero and
 /// non-finite values go through std. Does not allocate once `out` has room.
 pub fn push_f64(out: &mut Vec<u8>, v: f64) {
-    let a = v.abs();
     if v == 0.0 || !v.is_finite() {
         use std::io::Write as _;
         let _ = write!(out, "{v}");
@@ -259,79 +258,83 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
     }
     let mut buf = zmij::Buffer::new();
     let text = buf.format_finite(v).as_bytes();
-    // text = [-] I [. F] [e [±] X]: the digits I F (without leading or trailing zeros) are
-    // D, and v = ±D · 10^p.
-    let (neg, text) = match text.split_first() {
-        Some((b'-', rest)) => (true, rest),
-        _ => (false, text),
-    };
-    let (mant, exp) = match text.iter().position(|&b| b == b'e' || b == b'E') {
-        Some(i) => (&text[..i], parse_exp(&text[i + 1..])),
-        None => (text, 0),
-    };
-    let mut digits = [0u8; 32];
-    let (mut nd, mut frac) = (0usize, 0i32);
+    // text = [-] I [. F] [e [±] X]: the digits of I F without leading zeros are d, and
+    // v = ±d · 10^(X − |F|).
+    let mut d = [0u8; 24];
+    let (mut nd, mut frac, mut exp) = (0usize, 0i32, 0i32);
     let mut after_dot = false;
-    for &b in mant {
-        if b == b'.' {
-            after_dot = true;
-        } else if nd > 0 || b != b'0' {
-            digits[nd] = b;
-            nd += 1;
-            frac += i32::from(after_dot);
-        } else {
-            frac += i32::from(after_dot);
+    let start = usize::from(text[0] == b'-');
+    for (i, &b) in text.iter().enumerate().skip(start) {
+        match b {
+            b'.' => after_dot = true,
+            b'e' | b'E' => {
+                exp = parse_exp(&text[i + 1..]);
+                break;
+            }
+            _ => {
+                if nd > 0 || b != b'0' {
+                    d[nd] = b;
+                    nd += 1;
+                }
+                frac += i32::from(after_dot);
+            }
         }
     }
+    // Trailing zeros of d go into the power of ten.
     let mut p = exp - frac;
-    while nd > 1 && digits[nd - 1] == b'0' {
+    while nd > 1 && d[nd - 1] == b'0' {
         nd -= 1;
         p += 1;
     }
-    let d = &digits[..nd];
+    let d = &d[..nd];
     let x = p + nd as i32 - 1; // the scientific exponent
-    if neg {
-        out.push(b'-');
+    // At most 1 + 17 + 2 + 3 (plain) or 1 + 17 + 1 + 1 + 4 (scientific) bytes.
+    let mut o = [0u8; 32];
+    let mut k = 0;
+    let mut put = |bytes: &[u8]| {
+        o[k..k + bytes.len()].copy_from_slice(bytes);
+        k += bytes.len();
+    };
+    if start == 1 {
+        put(b"-");
     }
-    if (1e-4..1e6).contains(&a) {
+    if (1e-4..1e6).contains(&v.abs()) {
         if x >= 0 {
             let int = (x + 1) as usize;
             if nd <= int {
-                out.extend_from_slice(d);
-                out.extend(std::iter::repeat_n(b'0', int - nd));
+                put(d);
+                put(&b"000000"[..int - nd]);
             } else {
-                out.extend_from_slice(&d[..int]);
-                out.push(b'.');
-                out.extend_from_slice(&d[int..]);
+                put(&d[..int]);
+                put(b".");
+                put(&d[int..]);
             }
         } else {
-            out.extend_from_slice(b"0.");
-            out.extend(std::iter::repeat_n(b'0', (-x - 1) as usize));
-            out.extend_from_slice(d);
+            put(b"0.");
+            put(&b"000"[..(-x - 1) as usize]);
+            put(d);
         }
     } else {
-        out.push(d[0]);
+        put(&d[..1]);
         if nd > 1 {
-            out.push(b'.');
-            out.extend_from_slice(&d[1..]);
+            put(b".");
+            put(&d[1..]);
         }
-        out.push(b'e');
-        if x < 0 {
-            out.push(b'-');
-        }
-        let mut e = [0u8; 4];
-        let mut k = e.len();
+        put(if x < 0 { b"e-" } else { b"e" });
+        let mut e = [0u8; 3];
+        let mut j = e.len();
         let mut m = x.unsigned_abs();
         loop {
-            k -= 1;
-            e[k] = b'0' + (m % 10) as u8;
+            j -= 1;
+            e[j] = b'0' + (m % 10) as u8;
             m /= 10;
             if m == 0 {
                 break;
             }
         }
-        out.extend_from_slice(&e[k..]);
+        put(&e[j..]);
     }
+    out.extend_from_slice(&o[..k]);
 }
 
 /// The exponent after `e` in zmij's text (`-7`, `+16`, `16`).
