@@ -14,7 +14,31 @@
 //!
 //! All operations work on 3-vectors and 3×3 blocks; nothing allocates.
 
+use std::any::TypeId;
+
 use nalgebra::{Matrix3, Matrix6, RealField, Vector3, Vector6};
+
+/// `E v`. For f64 nalgebra's product (inlined, vectorised); for other scalars (the dual
+/// numbers of the consistent reference and the exact linearization) written out in the same
+/// order, `Σ_j E_ij v_j`: nalgebra's generic product is a call per product there.
+#[inline(always)]
+pub(crate) fn mat_vec<T: RealField + Copy>(e: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    if TypeId::of::<T>() == TypeId::of::<f64>() {
+        return e * v;
+    }
+    let row = |i: usize| e[(i, 0)] * v.x + e[(i, 1)] * v.y + e[(i, 2)] * v.z;
+    Vector3::new(row(0), row(1), row(2))
+}
+
+/// `Eᵀ v`, as [`mat_vec`] (f64: nalgebra's `tr_mul`; else `Σ_i E_ij v_i` written out).
+#[inline(always)]
+pub(crate) fn mat_tr_vec<T: RealField + Copy>(e: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    if TypeId::of::<T>() == TypeId::of::<f64>() {
+        return e.tr_mul(v);
+    }
+    let col = |j: usize| e[(0, j)] * v.x + e[(1, j)] * v.y + e[(2, j)] * v.z;
+    Vector3::new(col(0), col(1), col(2))
+}
 
 /// The cross-product matrix `[a]×` with `[a]× b = a × b`.
 #[inline(always)]
@@ -184,27 +208,27 @@ impl<T: RealField + Copy> Transform<T> {
     /// `X m = [E ω; E (v − r × ω)]`.
     #[inline(always)]
     pub fn apply_motion(&self, m: &Motion<T>) -> Motion<T> {
-        Motion { w: self.e * m.w, v: self.e * (m.v - self.r.cross(&m.w)) }
+        Motion { w: mat_vec(&self.e, &m.w), v: mat_vec(&self.e, &(m.v - self.r.cross(&m.w))) }
     }
 
     /// `X⁻¹ m = [Eᵀ ω; Eᵀ v + r × Eᵀ ω]` (B to A coordinates).
     #[inline(always)]
     pub fn inv_apply_motion(&self, m: &Motion<T>) -> Motion<T> {
-        let w = self.e.tr_mul(&m.w);
-        Motion { w, v: self.e.tr_mul(&m.v) + self.r.cross(&w) }
+        let w = mat_tr_vec(&self.e, &m.w);
+        Motion { w, v: mat_tr_vec(&self.e, &m.v) + self.r.cross(&w) }
     }
 
     /// `X* f = [E (n − r × f); E f]` (force from A to B coordinates).
     #[inline(always)]
     pub fn apply_force(&self, f: &Force<T>) -> Force<T> {
-        Force { n: self.e * (f.n - self.r.cross(&f.f)), f: self.e * f.f }
+        Force { n: mat_vec(&self.e, &(f.n - self.r.cross(&f.f))), f: mat_vec(&self.e, &f.f) }
     }
 
     /// `Xᵀ f = [Eᵀ n + r × Eᵀ f; Eᵀ f]` (force from B to A coordinates).
     #[inline(always)]
     pub fn tr_apply_force(&self, f: &Force<T>) -> Force<T> {
-        let ff = self.e.tr_mul(&f.f);
-        Force { n: self.e.tr_mul(&f.n) + self.r.cross(&ff), f: ff }
+        let ff = mat_tr_vec(&self.e, &f.f);
+        Force { n: mat_tr_vec(&self.e, &f.n) + self.r.cross(&ff), f: ff }
     }
 
     /// Composition `ᶜX_A = ᶜX_B · ᴮX_A` with `self = ᶜX_B`.
@@ -278,7 +302,7 @@ impl<T: RealField + Copy> RigidInertia<T> {
     /// `I m = [Ī ω + h × v; m v − h × ω]`.
     #[inline(always)]
     pub fn mul_motion(&self, m: &Motion<T>) -> Force<T> {
-        Force { n: self.i * m.w + self.h.cross(&m.v), f: m.v * self.m - self.h.cross(&m.w) }
+        Force { n: mat_vec(&self.i, &m.w) + self.h.cross(&m.v), f: m.v * self.m - self.h.cross(&m.w) }
     }
 
     /// Expresses an inertia given in B coordinates in A coordinates, `Xᵀ I X` with `x = ᴮX_A`.
@@ -349,7 +373,7 @@ impl<T: RealField + Copy> ArticulatedInertia<T> {
     /// `Iᴬ m`.
     #[inline(always)]
     pub fn mul_motion(&self, m: &Motion<T>) -> Force<T> {
-        Force { n: self.a * m.w + self.b * m.v, f: self.b.tr_mul(&m.w) + self.c * m.v }
+        Force { n: mat_vec(&self.a, &m.w) + mat_vec(&self.b, &m.v), f: mat_tr_vec(&self.b, &m.w) + mat_vec(&self.c, &m.v) }
     }
 
     /// `Iᴬ − U Uᵀ / d` with `U = [u_n; u_f]` given as a force.
