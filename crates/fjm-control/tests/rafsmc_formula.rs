@@ -21,7 +21,15 @@ fn formula(c: &Rafsmc, nominal: &FjmModel, t: f64, x: &[f64], xd: &[f64], xdd: &
     let n = nominal.n();
     let nx = 4 * n;
     let r = nominal.reduction();
-    let t_mat = DMatrix::from_fn(nx, nx, |i, j| if i == j && cfg.consistent_units { link_side_scale(r, i) } else if i == j { 1.0 } else { 0.0 });
+    let t_mat = DMatrix::from_fn(nx, nx, |i, j| {
+        if i == j && cfg.consistent_units {
+            link_side_scale(r, i)
+        } else if i == j {
+            1.0
+        } else {
+            0.0
+        }
+    });
     let mut p = DMatrix::<f64>::identity(nx, nx);
     if cfg.coordinates == Coordinates::Paper {
         for i in 0..n {
@@ -50,7 +58,15 @@ fn formula(c: &Rafsmc, nominal: &FjmModel, t: f64, x: &[f64], xd: &[f64], xdd: &
     let (alpha, beta) = (z[nx], z[nx + 1]);
     let gain = cfg.rho + c.c_norm() * (beta + alpha * h);
     let sw = match cfg.switching {
-        Switching::Sign => s.map(|v| if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 }),
+        Switching::Sign => s.map(|v| {
+            if v > 0.0 {
+                1.0
+            } else if v < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        }),
         Switching::Tanh { epsilon } => s.map(|v| (v / epsilon).tanh()),
         Switching::Sat { epsilon } => s.map(|v| (v / epsilon).clamp(-1.0, 1.0)),
         Switching::Sampled { bandwidth } => s.map(|v| (v * (bandwidth / TS) / gain).tanh()),
@@ -94,10 +110,18 @@ fn configs() -> Vec<(&'static str, RafsmcConfig)> {
         ("default", base.clone()),
         ("paper_exact", RafsmcConfig::paper_exact()),
         ("paper coordinates", RafsmcConfig { coordinates: Coordinates::Paper, ..base.clone() }),
-        ("tanh, state norm", RafsmcConfig { switching: Switching::Tanh { epsilon: 0.05 }, bound: BoundFunction::StateNorm, ..base.clone() }),
+        (
+            "tanh, state norm",
+            RafsmcConfig { switching: Switching::Tanh { epsilon: 0.05 }, bound: BoundFunction::StateNorm, ..base.clone() },
+        ),
         (
             "sat, 1 + ‖e‖, γ = 0.3",
-            RafsmcConfig { switching: Switching::Sat { epsilon: 0.02 }, bound: BoundFunction::OnePlusErrorNorm, gamma: 0.3, ..base.clone() },
+            RafsmcConfig {
+                switching: Switching::Sat { epsilon: 0.02 },
+                bound: BoundFunction::OnePlusErrorNorm,
+                gamma: 0.3,
+                ..base.clone()
+            },
         ),
         (
             "paper smoothing, ‖e‖², γ = 0.95",

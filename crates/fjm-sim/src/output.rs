@@ -288,7 +288,7 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
     }
     let d = &d[..nd];
     let x = p + nd as i32 - 1; // the scientific exponent
-    // At most 1 + 17 + 2 + 3 (plain) or 1 + 17 + 1 + 1 + 4 (scientific) bytes.
+                               // At most 1 + 17 + 2 + 3 (plain) or 1 + 17 + 1 + 1 + 4 (scientific) bytes.
     let mut o = [0u8; 32];
     let mut k = 0;
     let mut put = |bytes: &[u8]| {
@@ -502,11 +502,7 @@ mod tests {
                 let (o, s) = (ours.as_bytes(), std.as_bytes());
                 let differ: Vec<usize> = (0..o.len().max(s.len())).filter(|&i| o.get(i) != s.get(i)).collect();
                 let end = std.find('e').unwrap_or(std.len());
-                assert!(
-                    ours.len() == std.len() && differ == [end - 1],
-                    "{v:e} (bits {:#x}): {ours} vs std {std}",
-                    v.to_bits()
-                );
+                assert!(ours.len() == std.len() && differ == [end - 1], "{v:e} (bits {:#x}): {ours} vs std {std}", v.to_bits());
                 last_digit += 1;
             }
             assert!(ours.parse::<f64>().unwrap().to_bits() == v.to_bits() || v.is_nan(), "{ours} does not read back to {v:e}");
