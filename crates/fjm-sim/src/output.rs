@@ -179,6 +179,15 @@ impl Drop for Staging {
 /// A number for CSV: the shortest text that reads back to the same `f64`, in scientific
 /// notation outside [1e-4, 1e6).
 pub fn fmt_f64(v: f64) -> String {
+    let mut out = Vec::with_capacity(25);
+    push_f64(&mut out, v);
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// What [`fmt_f64`] writes, through `std::fmt` (`{}` in [1e-4, 1e6), else `{:e}`): the same
+/// layout and number of digits; where two texts of that length read back to the same `f64`
+/// (17 digits, or a tie), the last digit may differ.
+pub fn fmt_f64_std(v: f64) -> String {
     let a = v.abs();
     if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&a) {
         format!("{v}")
@@ -237,14 +246,105 @@ pub fn trajectory_csv(rec: &Record, decimate: usize) -> String {
     s
 }
 
-/// Writes a number as [`fmt_f64`] does, without allocating.
-fn write_f64(w: &mut impl std::io::Write, v: f64) -> std::io::Result<()> {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&a) {
-        write!(w, "{v}")
-    } else {
-        write!(w, "{v:e}")
+/// Appends [`fmt_f64`]'s text of `v` to `out`, without `std::fmt`: the shortest round-trip
+/// digits come from `zmij` (as many as std's `{}` and `{:e}` print), laid out as std does
+/// (plain decimal in [1e-4, 1e6), else `d.ddde-x`, no `+`; [`fmt_f64_std`]). Zero and
+/// non-finite values go through std. Does not allocate once `out` has room.
+pub fn push_f64(out: &mut Vec<u8>, v: f64) {
+    if v == 0.0 || !v.is_finite() {
+        use std::io::Write as _;
+        let _ = write!(out, "{v}");
+        return;
     }
+    let mut buf = zmij::Buffer::new();
+    let text = buf.format_finite(v).as_bytes();
+    // text = [-] I [. F] [e [±] X]: the digits of I F without leading zeros are d, and
+    // v = ±d · 10^(X − |F|).
+    let mut d = [0u8; 24];
+    let (mut nd, mut frac, mut exp) = (0usize, 0i32, 0i32);
+    let mut after_dot = false;
+    let start = usize::from(text[0] == b'-');
+    for (i, &b) in text.iter().enumerate().skip(start) {
+        match b {
+            b'.' => after_dot = true,
+            b'e' | b'E' => {
+                exp = parse_exp(&text[i + 1..]);
+                break;
+            }
+            _ => {
+                if nd > 0 || b != b'0' {
+                    d[nd] = b;
+                    nd += 1;
+                }
+                frac += i32::from(after_dot);
+            }
+        }
+    }
+    // Trailing zeros of d go into the power of ten.
+    let mut p = exp - frac;
+    while nd > 1 && d[nd - 1] == b'0' {
+        nd -= 1;
+        p += 1;
+    }
+    let d = &d[..nd];
+    let x = p + nd as i32 - 1; // the scientific exponent
+                               // At most 1 + 17 + 2 + 3 (plain) or 1 + 17 + 1 + 1 + 4 (scientific) bytes.
+    let mut o = [0u8; 32];
+    let mut k = 0;
+    let mut put = |bytes: &[u8]| {
+        o[k..k + bytes.len()].copy_from_slice(bytes);
+        k += bytes.len();
+    };
+    if start == 1 {
+        put(b"-");
+    }
+    if (1e-4..1e6).contains(&v.abs()) {
+        if x >= 0 {
+            let int = (x + 1) as usize;
+            if nd <= int {
+                put(d);
+                put(&b"000000"[..int - nd]);
+            } else {
+                put(&d[..int]);
+                put(b".");
+                put(&d[int..]);
+            }
+        } else {
+            put(b"0.");
+            put(&b"000"[..(-x - 1) as usize]);
+            put(d);
+        }
+    } else {
+        put(&d[..1]);
+        if nd > 1 {
+            put(b".");
+            put(&d[1..]);
+        }
+        put(if x < 0 { b"e-" } else { b"e" });
+        let mut e = [0u8; 3];
+        let mut j = e.len();
+        let mut m = x.unsigned_abs();
+        loop {
+            j -= 1;
+            e[j] = b'0' + (m % 10) as u8;
+            m /= 10;
+            if m == 0 {
+                break;
+            }
+        }
+        put(&e[j..]);
+    }
+    out.extend_from_slice(&o[..k]);
+}
+
+/// The exponent after `e` in zmij's text (`-7`, `+16`, `16`).
+fn parse_exp(b: &[u8]) -> i32 {
+    let (sign, digits) = match b.split_first() {
+        Some((b'-', rest)) => (-1, rest),
+        Some((b'+', rest)) => (1, rest),
+        _ => (1, b),
+    };
+    sign * digits.iter().fold(0i32, |acc, &c| acc * 10 + i32::from(c - b'0'))
 }
 
 /// `trajectory.csv` written while the run proceeds: the header at creation, then every
@@ -259,6 +359,7 @@ pub struct TrajectoryWriter {
     decimate: usize,
     last: Vec<f64>,
     last_pending: bool,
+    row: Vec<u8>,
     rows: usize,
     error: Option<std::io::Error>,
 }
@@ -280,19 +381,25 @@ impl TrajectoryWriter {
             decimate: decimate.max(1),
             last: Vec::with_capacity(header.len()),
             last_pending: false,
+            // 25 bytes per number hold every f64 ("-2.2250738585072014e-308" is 24).
+            row: Vec::with_capacity(25 * header.len() + 1),
             rows: 0,
             error: None,
         })
     }
 
-    fn write_row(out: &mut impl std::io::Write, values: impl Iterator<Item = f64>) -> std::io::Result<()> {
-        for (i, v) in values.enumerate() {
+    /// One row from its parts (t, x, x_des, u, diagnostics, internal states), formatted into
+    /// `row` and written with one call.
+    fn write_row(out: &mut impl std::io::Write, row: &mut Vec<u8>, parts: &[&[f64]]) -> std::io::Result<()> {
+        row.clear();
+        for (i, &v) in parts.iter().flat_map(|p| p.iter()).enumerate() {
             if i > 0 {
-                out.write_all(b",")?;
+                row.push(b',');
             }
-            write_f64(out, v)?;
+            push_f64(row, v);
         }
-        out.write_all(b"\n")
+        row.push(b'\n');
+        out.write_all(row)
     }
 
     /// Rows written so far.
@@ -307,7 +414,7 @@ impl TrajectoryWriter {
     /// The first I/O error of the run, with the path.
     pub fn finish(mut self) -> std::io::Result<usize> {
         if self.error.is_none() && self.last_pending {
-            match Self::write_row(&mut self.out, self.last.iter().copied()) {
+            match Self::write_row(&mut self.out, &mut self.row, &[&self.last]) {
                 Ok(()) => self.rows += 1,
                 Err(e) => self.error = Some(e),
             }
@@ -326,16 +433,18 @@ impl SampleSink for TrajectoryWriter {
         if self.error.is_some() {
             return;
         }
-        let values = std::iter::once(s.t).chain(s.x.iter().chain(s.x_des).chain(s.u).chain(s.diag).chain(s.z).copied());
+        let parts: [&[f64]; 6] = [std::slice::from_ref(&s.t), s.x, s.x_des, s.u, s.diag, s.z];
         if s.k.is_multiple_of(self.decimate) {
-            match Self::write_row(&mut self.out, values) {
+            match Self::write_row(&mut self.out, &mut self.row, &parts) {
                 Ok(()) => self.rows += 1,
                 Err(e) => self.error = Some(e),
             }
             self.last_pending = false;
         } else {
             self.last.clear();
-            self.last.extend(values);
+            for p in parts {
+                self.last.extend_from_slice(p);
+            }
             self.last_pending = true;
         }
     }
@@ -372,6 +481,71 @@ mod tests {
         }
         assert_eq!(fmt_f64(1e-20), "1e-20");
         assert_eq!(fmt_f64(f64::NAN), "NaN");
+    }
+
+    /// SplitMix64, for the formatter test.
+    fn mix(state: &mut u64) -> u64 {
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    #[test]
+    fn push_f64_writes_what_fmt_f64_writes() {
+        let mut last_digit = 0;
+        let mut check = |v: f64| {
+            let (ours, std) = (fmt_f64(v), fmt_f64_std(v));
+            if ours != std {
+                // Only ever the last digit of as many, and the text still reads back to v.
+                let (o, s) = (ours.as_bytes(), std.as_bytes());
+                let differ: Vec<usize> = (0..o.len().max(s.len())).filter(|&i| o.get(i) != s.get(i)).collect();
+                let end = std.find('e').unwrap_or(std.len());
+                assert!(ours.len() == std.len() && differ == [end - 1], "{v:e} (bits {:#x}): {ours} vs std {std}", v.to_bits());
+                last_digit += 1;
+            }
+            assert!(ours.parse::<f64>().unwrap().to_bits() == v.to_bits() || v.is_nan(), "{ours} does not read back to {v:e}");
+        };
+        let mut specials = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            0.1 + 0.2,
+            1.0 / 3.0,
+        ];
+        // The layout's edges: 1e-4 and 1e6 and their neighbours, powers of ten, round numbers.
+        for k in -330..=310 {
+            let p = 10f64.powi(k);
+            specials.extend([p, -p, 1.5 * p, 9.999999999999999 * p, 123.0 * p]);
+            specials.extend([f64::from_bits(p.to_bits() + 1), f64::from_bits(p.to_bits().saturating_sub(1))]);
+        }
+        for v in [1e-4f64, 1e6, 0.0001, 999999.9999999999, 100.0, 1e5, 123456.0, 0.5, 2.0] {
+            specials.extend([v, -v, f64::from_bits(v.to_bits() + 1), f64::from_bits(v.to_bits() - 1)]);
+        }
+        for v in specials {
+            check(v);
+        }
+        let mut state = 7u64;
+        for i in 0..400_000 {
+            let r = mix(&mut state);
+            // Every bit pattern; values of a run (|v| in [1e-9, 1e6]); short decimals.
+            let v = match i % 3 {
+                0 => f64::from_bits(r),
+                1 => (r as f64 / u64::MAX as f64 * 50.0 - 30.0).exp2() * if r & 1 == 0 { 1.0 } else { -1.0 },
+                _ => (r % 2_000_001) as f64 / 1000.0 - 1000.0,
+            };
+            check(v);
+        }
+        assert!(last_digit < 400, "{last_digit} of 400 000 differ from std in their last digit");
     }
 
     #[test]
