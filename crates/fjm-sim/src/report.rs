@@ -8,7 +8,7 @@ use std::time::Instant;
 use fjm_control::{Controller, ControllerSpec, CustomSpec, DesignContext};
 
 use crate::collision::CollisionSummary;
-use crate::mat::{write_results_mat, MatRows};
+use crate::mat::MatStream;
 use crate::metrics::{compute, Metrics, MetricsAccumulator, MetricsOptions};
 use crate::output::{check_out_dir, write_json, Staging, TrajectoryWriter};
 use crate::plot::{plot_trace, PlotError, PlotTrace};
@@ -236,7 +236,10 @@ fn execute_built(loaded: &LoadedScenario, mut sim: Simulation, opts: &ExecuteOpt
     let mut trace = PlotTrace::new(&layout);
     let mut thinned = crate::run::Thinned::new(layout.clone());
     let samples = sim.clock.intervals + 1;
-    let mut mat = opts.mat.then(|| MatRows::new(&layout, sc.output.decimate, samples));
+    let mut mat = match opts.mat {
+        true => Some(MatStream::create(&staging.path().join(MAT_FILE), &layout, sc.output.decimate).map_err(io)?),
+        false => None,
+    };
     let mut full = opts.all_samples.then(|| {
         let mut r = layout.clone();
         r.reserve(samples.min(ALL_SAMPLES_RESERVED));
@@ -292,7 +295,7 @@ fn execute_built(loaded: &LoadedScenario, mut sim: Simulation, opts: &ExecuteOpt
         version: env!("CARGO_PKG_VERSION").to_string(),
     };
     if let Some(m) = mat {
-        write_results_mat(&staging.path().join(MAT_FILE), &m.finish(), 1, &summary).map_err(io)?;
+        m.finish(&summary).map_err(io)?;
     }
     if html {
         crate::html_report::write_run(staging.path(), loaded, crate::html_report::ReportRun::new(&summary, &thinned.record, &trace))?;

@@ -106,3 +106,29 @@ fn the_sinks_of_a_run_do_not_allocate_per_sample() {
     assert_eq!(trace.deflection(0).per_bucket, 16);
     assert!(thinned.record.len() <= fjm_sim::run::THINNED_SAMPLES);
 }
+
+#[test]
+fn the_mat_stream_does_not_allocate_per_sample() {
+    // `fjm run --mat`: rows go to a temporary file in fixed chunks, so a run's memory does
+    // not grow with its length. 40 000 samples decimated by 3 fill many chunks.
+    let sim = simulation(10, Box::new(MotorPd::new(2, 0.05, 2e-3)), 1e-3);
+    let layout = sim.layout();
+    let dir = fjm_testkit::cli::scratch("mat-stream-no-alloc");
+    let path = dir.join("results.mat");
+    let mut mat = fjm_sim::mat::MatStream::create(&path, &layout, 3).unwrap();
+    let (xd, u) = ([0.0; 8], [1.0, -1.0]);
+    let (diag, z) = (vec![0.5; layout.diagnostic_names.len()], vec![0.0; layout.internal_names.len()]);
+    let samples = 40_000;
+    let n = fjm_testkit::alloc::allocations(|| {
+        for k in 0..samples {
+            let x = [k as f64, 0.2, 0.3, 0.4, 0.0, 0.0, 0.0, 0.0];
+            let s = fjm_sim::Sample { k, t: k as f64 * 1e-3, x: &x, x_des: &xd, u: &u, diag: &diag, z: &z };
+            mat.sample(&s);
+        }
+    });
+    assert_eq!(n, 0, "the MAT stream allocated {n} times");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "one temporary column file while the run goes");
+    drop(mat);
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "the temporary column file is removed");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

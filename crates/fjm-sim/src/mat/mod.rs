@@ -1,9 +1,10 @@
 //! MATLAB files: a small writer of level-5 MAT-files (uncompressed; `load` in MATLAB and
 //! `scipy.io.loadmat` read them) and the results of a run as MAT variables.
 //!
-//! One writer serves `fjm run --mat` / `fjm compare --mat` ([`MatRows`] collects the rows of
-//! `trajectory.csv` while the run proceeds) and the Python package's `save_mat`
-//! ([`write_results_mat`] on a finished record), so both files have the same layout:
+//! One writer serves `fjm run --mat` / `fjm compare --mat` ([`MatStream`] takes the rows of
+//! `trajectory.csv` while the run proceeds, keeping them in a temporary file, not in memory)
+//! and the Python package's `save_mat` ([`write_results_mat`] on a finished record), so both
+//! files have the same layout, byte for byte:
 //!
 //! | variable | size | what |
 //! |---|---|---|
@@ -25,9 +26,11 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use crate::output::{atomic_write, trajectory_header, written_indices};
-use crate::run::{Record, Sample, SampleSink};
-use crate::summary::Summary;
+use crate::output::atomic_write;
+
+mod results;
+
+pub use results::{results_variables, write_results_mat, MatStream};
 
 /// The longest MATLAB identifier (`namelengthmax`).
 pub const NAME_MAX: usize = 63;
@@ -263,20 +266,50 @@ fn matrix(out: &mut Vec<u8>, name: &str, v: &MatValue) -> io::Result<()> {
     Ok(())
 }
 
+/// The 128-byte header of a level-5, little-endian MAT-file.
+fn file_header() -> [u8; 128] {
+    let mut h = [b' '; 128];
+    let text = format!("MATLAB 5.0 MAT-file, written by fjm {}", env!("CARGO_PKG_VERSION"));
+    h[..text.len()].copy_from_slice(text.as_bytes());
+    h[116..124].fill(0); // no subsystem data
+    h[124..126].copy_from_slice(&0x0100u16.to_le_bytes());
+    h[126..128].copy_from_slice(b"IM");
+    h
+}
+
+/// The bytes of a `rows × cols` double matrix named `name` up to its data: the `miMATRIX`
+/// tag with the element's full size, flags, dimensions, name and the data element's tag.
+/// Followed by the `8 · rows · cols` bytes of the column-major values, these are exactly the
+/// bytes [`mat_file`] writes for a [`MatValue::Double`].
+fn double_head(name: &str, rows: usize, cols: usize) -> io::Result<Vec<u8>> {
+    let mut h = Vec::with_capacity(64 + name.len());
+    h.extend_from_slice(&MI_MATRIX.to_le_bytes());
+    h.extend_from_slice(&[0; 4]);
+    let mut flags = [0u8; 8];
+    flags[..4].copy_from_slice(&MX_DOUBLE.to_le_bytes());
+    element(&mut h, MI_UINT32, &flags)?;
+    let mut dims = [0u8; 8];
+    for (i, d) in [rows, cols].into_iter().enumerate() {
+        let d = i32::try_from(d).map_err(|_| invalid(format!("{name}: dimension {d} is too large")))?;
+        dims[4 * i..4 * i + 4].copy_from_slice(&d.to_le_bytes());
+    }
+    element(&mut h, MI_INT32, &dims)?;
+    element(&mut h, MI_INT8, name.as_bytes())?;
+    let data = rows.checked_mul(cols).and_then(|v| v.checked_mul(8)).ok_or_else(|| invalid(format!("{name}: too large")))?;
+    h.extend_from_slice(&MI_DOUBLE.to_le_bytes());
+    h.extend_from_slice(&size_u32(data)?.to_le_bytes());
+    let total = size_u32(h.len() - 8 + data)?;
+    h[4..8].copy_from_slice(&total.to_le_bytes());
+    Ok(h)
+}
+
 /// A whole MAT-file (level 5, little-endian) holding `vars` in order.
 ///
 /// # Errors
 /// `InvalidInput` for a name that is not a MATLAB identifier or repeats, a matrix whose data
 /// does not fit its size, or a variable over 4 GiB.
 pub fn mat_file(vars: &[(String, MatValue)]) -> io::Result<Vec<u8>> {
-    let mut out = Vec::new();
-    let text = format!("MATLAB 5.0 MAT-file, written by fjm {}", env!("CARGO_PKG_VERSION"));
-    let mut header = [b' '; 116];
-    header[..text.len()].copy_from_slice(text.as_bytes());
-    out.extend_from_slice(&header);
-    out.extend_from_slice(&[0; 8]); // no subsystem data
-    out.extend_from_slice(&0x0100u16.to_le_bytes());
-    out.extend_from_slice(b"IM");
+    let mut out = file_header().to_vec();
     let mut seen = HashSet::new();
     for (name, v) in vars {
         if !is_matlab_name(name) || !seen.insert(name.as_str()) {
@@ -294,116 +327,6 @@ pub fn mat_file(vars: &[(String, MatValue)]) -> io::Result<Vec<u8>> {
 pub fn write_mat(path: &Path, vars: &[(String, MatValue)]) -> io::Result<()> {
     let bytes = mat_file(vars).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
     atomic_write(path, &bytes)
-}
-
-/// The variables of a run's MAT-file (the table in the module docs): the samples `rows` of
-/// `rec` and `summary` (as `summary.json` has it).
-pub fn results_variables(rec: &Record, rows: &[usize], summary: &Value) -> Vec<(String, MatValue)> {
-    let n = rec.n();
-    let nr = rows.len();
-    // An N × w matrix: the columns `cols` of `value(k, c)` over the rows.
-    let block = |cols: &[usize], value: &dyn Fn(usize, usize) -> f64| {
-        let mut data = Vec::with_capacity(nr * cols.len());
-        for &c in cols {
-            data.extend(rows.iter().map(|&k| value(k, c)));
-        }
-        MatValue::Double { rows: nr, cols: cols.len(), data }
-    };
-    let range = |a: usize, b: usize| (a..b).collect::<Vec<usize>>();
-    let mut taken = HashSet::new();
-    let mut vars = Vec::new();
-    let mut push = |name: &str, v: MatValue, taken: &mut HashSet<String>| vars.push((matlab_name(name, taken), v));
-    push("t", MatValue::column(rows.iter().map(|&k| rec.t[k]).collect()), &mut taken);
-    for (i, b) in ["q", "theta_m", "dq", "dtheta_m"].iter().enumerate() {
-        push(b, block(&range(i * n, (i + 1) * n), &|k, c| rec.x(k)[c]), &mut taken);
-    }
-    for (i, b) in ["q_des", "theta_m_des", "dq_des", "dtheta_m_des"].iter().enumerate() {
-        push(b, block(&range(i * n, (i + 1) * n), &|k, c| rec.x_des(k)[c]), &mut taken);
-    }
-    push("u", block(&range(0, n), &|k, c| rec.u(k)[c]), &mut taken);
-    push("s", block(&rec.sliding_indices(), &|k, c| rec.diag(k)[c]), &mut taken);
-    push("z", block(&range(0, rec.internal_names.len()), &|k, c| rec.z(k)[c]), &mut taken);
-    push("joint_names", MatValue::strings(&rec.joint_names), &mut taken);
-    push("summary", json_to_mat(summary), &mut taken);
-    // every trajectory.csv column after t
-    let header = trajectory_header(rec);
-    let (nx, nu, nd) = (4 * n, n, rec.diagnostic_names.len());
-    for (j, name) in header.iter().enumerate().skip(1) {
-        let c = j - 1;
-        let col: Vec<f64> = rows
-            .iter()
-            .map(|&k| match c {
-                c if c < nx => rec.x(k)[c],
-                c if c < 2 * nx => rec.x_des(k)[c - nx],
-                c if c < 2 * nx + nu => rec.u(k)[c - 2 * nx],
-                c if c < 2 * nx + nu + nd => rec.diag(k)[c - 2 * nx - nu],
-                c => rec.z(k)[c - 2 * nx - nu - nd],
-            })
-            .collect();
-        push(name, MatValue::column(col), &mut taken);
-    }
-    vars
-}
-
-/// Writes the MAT-file of a run to `path`: the samples of `rec` that `trajectory.csv` keeps
-/// for `decimate` (every `decimate`-th and the last; 1: all) and `summary`.
-///
-/// # Errors
-/// I/O errors, with the path.
-pub fn write_results_mat(path: &Path, rec: &Record, decimate: usize, summary: &Summary) -> io::Result<()> {
-    let json = serde_json::to_value(summary).map_err(io::Error::other)?;
-    write_mat(path, &results_variables(rec, &written_indices(rec.len(), decimate), &json))
-}
-
-/// The rows of `trajectory.csv` (every `decimate`-th sample from k = 0 and the last), kept as
-/// the run proceeds, for `results.mat`. Memory: the rows kept (8 bytes per value),
-/// reserved up front for the run's length.
-#[derive(Clone, Debug)]
-pub struct MatRows {
-    record: Record,
-    decimate: usize,
-    last: Record,
-}
-
-impl MatRows {
-    /// Rows of `layout`'s columns for a run of `samples` samples decimated by `decimate`.
-    pub fn new(layout: &Record, decimate: usize, samples: usize) -> Self {
-        let decimate = decimate.max(1);
-        let rows = samples.div_ceil(decimate) + 1;
-        let mut record = layout.clone();
-        record.reserve(rows);
-        let mut last = layout.clone();
-        last.reserve(1);
-        Self { record, decimate, last }
-    }
-
-    /// The rows, the last sample included.
-    pub fn finish(mut self) -> Record {
-        if !self.last.is_empty() {
-            let r = &mut self.record;
-            r.t.append(&mut self.last.t);
-            r.x.append(&mut self.last.x);
-            r.x_des.append(&mut self.last.x_des);
-            r.u.append(&mut self.last.u);
-            r.diag.append(&mut self.last.diag);
-            r.z.append(&mut self.last.z);
-        }
-        self.record
-    }
-}
-
-impl SampleSink for MatRows {
-    fn sample(&mut self, s: &Sample<'_>) {
-        let l = &mut self.last;
-        for v in [&mut l.t, &mut l.x, &mut l.x_des, &mut l.u, &mut l.diag, &mut l.z] {
-            v.clear();
-        }
-        if s.k.is_multiple_of(self.decimate) {
-            self.record.sample(s);
-        } else {
-            self.last.sample(s);
-        }
-    }
 }
 
 #[cfg(test)]
@@ -442,6 +365,18 @@ mod tests {
         assert_eq!(bytes.len(), 128 + 8 + 72);
         assert_eq!(&bytes[bytes.len() - 16..bytes.len() - 8], &1.5f64.to_le_bytes());
         assert!(bytes.len().is_multiple_of(8));
+    }
+
+    #[test]
+    fn the_double_head_and_its_data_are_what_mat_file_writes() {
+        for (name, rows, cols) in [("x", 1usize, 2usize), ("abcd", 3, 1), ("abcdefghi", 0, 4), ("q_des", 5, 7)] {
+            let data: Vec<f64> = (0..rows * cols).map(|i| i as f64 * 0.25 - 1.0).collect();
+            let whole = mat_file(&[(name.into(), MatValue::Double { rows, cols, data: data.clone() })]).unwrap();
+            let mut streamed = file_header().to_vec();
+            streamed.extend(double_head(name, rows, cols).unwrap());
+            streamed.extend(data.iter().flat_map(|v| v.to_le_bytes()));
+            assert_eq!(streamed, whole, "{name} {rows}x{cols}");
+        }
     }
 
     #[test]
