@@ -270,7 +270,7 @@ impl Search<'_> {
     }
 }
 
-/// The signed distance `−min_n h(n)` searched only within [`NEAR`] (rad) of `n0`: the same
+/// The signed distance `−min_n h(n)` searched only within `NEAR` (0.02 rad) of `n0`: the same
 /// three kinds of direction as [`support_signed_distance`], nearby. For a direction that is
 /// already close to the minimiser (parry's GJK stops at a relative gap of ~5e-8), it is exact
 /// at a fraction of the cost of the global search. Does not allocate.
