@@ -163,6 +163,11 @@ fn the_monitor_reports_a_non_finite_state_as_an_error_not_a_panic() {
     assert!(d.to_string().contains("`q_2`"), "{d}");
     let e = m.sample(2, 0.002, &[f64::INFINITY, 0.0]).unwrap_err();
     assert!(matches!(e, fjm_collision::CheckError::NonFinite { index: 0, .. }), "{e:?}");
+    // A shape thrown out of reach (a runaway prismatic joint) is a divergence of its own kind.
+    let far = fjm_collision::CheckError::OutOfReach { link: "slider".into(), distance: 1e200, max: fjm_collision::MAX_REACH };
+    let d = fjm_sim::Divergence::from_check(0.004, far, &names);
+    assert!(matches!(&d, fjm_sim::Divergence::Collision { t, reason } if *t == 0.004 && reason.contains("link `slider`")), "{d:?}");
+    assert!(d.to_string().starts_with("diverged: collision check: link `slider` is 1e200 m"), "{d}");
     // Still usable afterwards.
     assert_eq!(m.sample(3, 0.003, &[0.0, 0.0]), Ok(false));
     assert_eq!(m.summary().checks, 2);
