@@ -258,28 +258,27 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
     }
     let mut buf = zmij::Buffer::new();
     let text = buf.format_finite(v).as_bytes();
-    // text = [-] I [. F] [e [±] X]: the digits of I F without leading zeros are d, and
+    // text = [-] I [. F] [e [±] X]: the digits I F (leading zeros dropped) are d, and
     // v = ±d · 10^(X − |F|).
-    let mut d = [0u8; 24];
-    let (mut nd, mut frac, mut exp) = (0usize, 0i32, 0i32);
-    let mut after_dot = false;
     let start = usize::from(text[0] == b'-');
-    for (i, &b) in text.iter().enumerate().skip(start) {
-        match b {
-            b'.' => after_dot = true,
-            b'e' | b'E' => {
-                exp = parse_exp(&text[i + 1..]);
-                break;
-            }
-            _ => {
-                if nd > 0 || b != b'0' {
-                    d[nd] = b;
-                    nd += 1;
-                }
-                frac += i32::from(after_dot);
-            }
-        }
-    }
+    let body = &text[start..];
+    let (mant, exp) = match body.iter().position(|&b| b == b'e') {
+        Some(i) => (&body[..i], parse_exp(&body[i + 1..])),
+        None => (body, 0),
+    };
+    let (int, frac) = match mant.iter().position(|&b| b == b'.') {
+        Some(i) => (&mant[..i], &mant[i + 1..]),
+        None => (mant, &mant[mant.len()..]),
+    };
+    // zmij writes at most 23 digits (plain from 1e-5 to 1e16: up to five leading zeros).
+    let mut all = [0u8; 32];
+    all[..int.len()].copy_from_slice(int);
+    all[int.len()..int.len() + frac.len()].copy_from_slice(frac);
+    let total = int.len() + frac.len();
+    let lead = all[..total].iter().position(|&b| b != b'0').unwrap_or(total - 1);
+    let d = &all[lead..total];
+    let mut nd = d.len();
+    let frac = frac.len() as i32;
     // Trailing zeros of d go into the power of ten.
     let mut p = exp - frac;
     while nd > 1 && d[nd - 1] == b'0' {
@@ -287,8 +286,9 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
         p += 1;
     }
     let d = &d[..nd];
-    let x = p + nd as i32 - 1; // the scientific exponent
-                               // At most 1 + 17 + 2 + 3 (plain) or 1 + 17 + 1 + 1 + 4 (scientific) bytes.
+    // The scientific exponent; the text has at most 1 + 17 + 2 + 3 (plain) or 1 + 17 + 1 + 1
+    // + 4 (scientific) bytes.
+    let x = p + nd as i32 - 1;
     let mut o = [0u8; 32];
     let mut k = 0;
     let mut put = |bytes: &[u8]| {
