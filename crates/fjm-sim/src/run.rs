@@ -142,6 +142,31 @@ pub enum Divergence {
         /// Its name.
         name: String,
     },
+    /// A collision check could not place the robot (a shape beyond
+    /// [`fjm_collision::MAX_REACH`] from the origin: the state ran away while still finite).
+    #[error("diverged: {reason} (collision check at t = {})", round_time(*.t))]
+    Collision {
+        /// Sample time \[s\].
+        t: f64,
+        /// The check's message.
+        reason: String,
+    },
+}
+
+impl Divergence {
+    /// The divergence a collision check at time `t` reveals when it cannot check the state:
+    /// a non-finite joint position is [`Divergence::State`] (`state_names` are the columns of
+    /// `x`, whose first entries are the joint positions); any other reason (a shape thrown
+    /// beyond [`fjm_collision::MAX_REACH`]) is [`Divergence::Collision`] with the check's
+    /// message.
+    pub fn from_check(t: f64, e: fjm_collision::CheckError, state_names: &[String]) -> Self {
+        match e {
+            fjm_collision::CheckError::NonFinite { index, .. } if index < state_names.len() => {
+                Divergence::State { t, index, name: state_names[index].clone() }
+            }
+            other => Divergence::Collision { t, reason: other.to_string() },
+        }
+    }
 }
 
 /// A time rounded to 1 ns for messages (`0.1021`, not `0.10210000000000001`).
@@ -153,7 +178,10 @@ impl Divergence {
     /// When it happened \[s\].
     pub fn time(&self) -> f64 {
         match self {
-            Divergence::State { t, .. } | Divergence::Input { t, .. } | Divergence::Internal { t, .. } => *t,
+            Divergence::State { t, .. }
+            | Divergence::Input { t, .. }
+            | Divergence::Internal { t, .. }
+            | Divergence::Collision { t, .. } => *t,
         }
     }
 }
@@ -480,8 +508,10 @@ impl Simulation {
 
     /// [`Simulation::run`] with collision checks at the control samples (`None`: none at
     /// all); a monitor with `stop_at_first_contact` ends the run after the sample that found
-    /// the first contact (no divergence: the record simply ends there). The loop does not
-    /// allocate except for the penetration depth of pairs in contact (parry's EPA).
+    /// the first contact (no divergence: the record simply ends there); a state the check
+    /// cannot place ends the run with a [`Divergence`] ([`Divergence::from_check`]), the
+    /// samples so far kept. The loop does not allocate (the checks keep parry's penetration
+    /// buffers in the monitor's workspace, grown as they are first needed).
     ///
     /// # Panics
     /// As [`Simulation::run`].
@@ -526,8 +556,13 @@ impl Simulation {
             lp.record(k, t, sink);
             samples += 1;
             if let Some(c) = collision.as_deref_mut() {
-                if c.sample(k, t, &lp.x[..n]) {
-                    break;
+                match c.sample(k, t, &lp.x[..n]) {
+                    Ok(false) => {}
+                    Ok(true) => break,
+                    Err(e) => {
+                        divergence = Some(Divergence::from_check(t, e, &lp.state_names));
+                        break;
+                    }
                 }
             }
             if k == lp.clock.intervals {
