@@ -358,6 +358,43 @@ mod tests {
     }
     use super::*;
 
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("fjm-plot-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// A record of n joints and `len` samples at 1 kHz: q = sin t, θm = 0, references 0,
+    /// u = `u(k)` on every joint, errors scaled by `grow(k)`.
+    fn record(n: usize, len: usize, u: impl Fn(usize) -> f64, grow: impl Fn(usize) -> f64) -> Record {
+        let mut r = Record {
+            controller: "test".into(),
+            joint_names: (0..n).map(|i| format!("j{i}")).collect(),
+            reduction: vec![1.0; n],
+            input_limits: vec![f64::INFINITY; n],
+            input_units: vec!["N·m".into(); n],
+            ..Record::default()
+        };
+        for k in 0..len {
+            let t = k as f64 * 1e-3;
+            r.t.push(t);
+            for c in 0..4 * n {
+                r.x.push(if c < n { grow(k) * (1.0 + t.sin()) } else { 0.0 });
+                r.x_des.push(0.0);
+            }
+            r.u.extend(std::iter::repeat_n(u(k), n));
+        }
+        r
+    }
+
+    /// Width and height of a PNG (its IHDR chunk).
+    fn png_size(p: &Path) -> (u32, u32) {
+        let b = std::fs::read(p).unwrap();
+        let be = |o: usize| u32::from_be_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
+        (be(16), be(20))
+    }
+
     #[test]
     fn the_axis_range_comes_from_the_runs_that_did_not_diverge() {
         let t: Vec<f64> = (0..100).map(|k| k as f64).collect();
