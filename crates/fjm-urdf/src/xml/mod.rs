@@ -6,10 +6,21 @@
 //! checks every numeric attribute urdf-rs reads, the required elements and attributes, and
 //! records what urdf-rs defaults silently (a missing `<inertial>`, a missing `<limit>`), so
 //! that the conversion can tell "absent" from "zero".
+//!
+//! This file holds the pass itself (document limits, locations, the tree walk, the facts it
+//! records); `rules.rs` the numeric rules per element and the number reader, `geometry.rs`
+//! `<collision>` and `<visual>`, `transmission.rs` `<transmission>`.
+
+mod geometry;
+mod rules;
+mod transmission;
 
 use roxmltree::{Document, Node, ParsingOptions};
 
 use crate::error::UrdfError;
+use geometry::{collision, material_color, visual};
+use rules::{check_number, rules, singletons};
+use transmission::transmission;
 
 /// Facts about one top-level `<link>`, in document order.
 #[derive(Debug)]
@@ -155,77 +166,6 @@ pub(crate) fn document(text: &str) -> Result<Document<'_>, UrdfError> {
     Ok(doc)
 }
 
-/// How strictly a numeric attribute is checked.
-#[derive(Clone, Copy, PartialEq)]
-enum Policy {
-    /// Must be finite (it enters the dynamics).
-    Finite,
-    /// Must not be NaN (limits: infinite means unlimited).
-    NotNan,
-    /// Must parse (urdf-rs reads it; it does not enter the dynamics).
-    Parse,
-}
-
-type Rule = (&'static str, usize, Policy);
-
-const ORIGIN: &[Rule] = &[("xyz", 3, Policy::Finite), ("rpy", 3, Policy::Finite), ("quat_xyzw", 4, Policy::Finite)];
-const INERTIA: &[Rule] = &[
-    ("ixx", 1, Policy::Finite),
-    ("ixy", 1, Policy::Finite),
-    ("ixz", 1, Policy::Finite),
-    ("iyy", 1, Policy::Finite),
-    ("iyz", 1, Policy::Finite),
-    ("izz", 1, Policy::Finite),
-];
-const LIMIT: &[Rule] = &[
-    ("lower", 1, Policy::NotNan),
-    ("upper", 1, Policy::NotNan),
-    ("effort", 1, Policy::NotNan),
-    ("velocity", 1, Policy::NotNan),
-    ("acceleration", 1, Policy::NotNan),
-    ("deceleration", 1, Policy::NotNan),
-    ("jerk", 1, Policy::NotNan),
-];
-const LIMIT_PARSE: &[Rule] = &[
-    ("lower", 1, Policy::Parse),
-    ("upper", 1, Policy::Parse),
-    ("effort", 1, Policy::Parse),
-    ("velocity", 1, Policy::Parse),
-    ("acceleration", 1, Policy::Parse),
-    ("deceleration", 1, Policy::Parse),
-    ("jerk", 1, Policy::Parse),
-];
-
-/// The numeric attributes urdf-rs reads at `path` (element names below a top-level `top`).
-/// Visuals, collisions, materials, `<dynamics>`, `<calibration>` and `<safety_controller>`
-/// are not given to urdf-rs (see [`for_urdf_rs`]) and not checked.
-fn rules(top: &str, path: &[&str], fixed_joint: bool) -> &'static [Rule] {
-    match (top, path) {
-        ("link", ["inertial", "origin"]) => ORIGIN,
-        ("link", ["inertial", "mass"]) => &[("value", 1, Policy::Finite)],
-        ("link", ["inertial", "inertia"]) => INERTIA,
-        ("joint", ["origin"]) => ORIGIN,
-        // A fixed joint's axis, limit and mimic are ignored, but urdf-rs still parses them.
-        ("joint", ["axis"]) if fixed_joint => &[("xyz", 3, Policy::Parse)],
-        ("joint", ["axis"]) => &[("xyz", 3, Policy::Finite)],
-        ("joint", ["limit"]) if fixed_joint => LIMIT_PARSE,
-        ("joint", ["limit"]) => LIMIT,
-        ("joint", ["mimic"]) if fixed_joint => &[("multiplier", 1, Policy::Parse), ("offset", 1, Policy::Parse)],
-        ("joint", ["mimic"]) => &[("multiplier", 1, Policy::Finite), ("offset", 1, Policy::Finite)],
-        _ => &[],
-    }
-}
-
-/// Elements that may appear at most once below a top-level element.
-fn singletons(top: &str, path: &[&str]) -> &'static [&'static str] {
-    match (top, path) {
-        ("link", []) => &["inertial"],
-        ("link", ["inertial"]) => &["origin", "mass", "inertia"],
-        ("joint", []) => &["origin", "parent", "child", "axis", "limit", "mimic"],
-        _ => &[],
-    }
-}
-
 /// The text urdf-rs reads: the document without what does not enter the dynamics (visuals,
 /// collisions and materials, where urdf-rs is stricter than urdfdom, e.g. it rejects an
 /// empty `<texture/>`; joint `<dynamics>`, `<calibration>`, `<safety_controller>`).
@@ -297,45 +237,6 @@ fn location(doc: &Document<'_>, top: Node<'_, '_>, path: &[&str], attr: Option<&
 
 fn xml_err(message: String) -> UrdfError {
     UrdfError::Xml { message }
-}
-
-/// Parses a whitespace-separated list of exactly `n` numbers, as URDF writes them.
-pub(crate) fn parse_numbers(text: &str, n: usize) -> Result<Vec<f64>, String> {
-    let tokens: Vec<&str> = text.split_whitespace().collect();
-    let mut out = Vec::with_capacity(n);
-    for t in &tokens {
-        match t.parse::<f64>() {
-            Ok(x) => out.push(x),
-            Err(_) => {
-                return Err(if n == 1 {
-                    format!("expected a number, found `{text}`")
-                } else {
-                    format!("expected {n} numbers, found `{t}` in `{text}`")
-                })
-            }
-        }
-    }
-    if out.len() != n {
-        return Err(if n == 1 {
-            format!("expected a number, found `{text}`")
-        } else {
-            format!("expected {n} numbers, found {} in `{text}`", out.len())
-        });
-    }
-    Ok(out)
-}
-
-fn check_number(value: &str, n: usize, policy: Policy, where_: impl Fn() -> String) -> Result<Vec<f64>, UrdfError> {
-    let v = parse_numbers(value, n).map_err(|m| xml_err(format!("{}: {m}", where_())))?;
-    let bad = match policy {
-        Policy::Finite => v.iter().any(|x| !x.is_finite()),
-        Policy::NotNan => v.iter().any(|x| x.is_nan()),
-        Policy::Parse => false,
-    };
-    if bad {
-        return Err(UrdfError::NonFinite { element: where_(), value: value.trim().to_string() });
-    }
-    Ok(v)
 }
 
 fn require_attr<'a>(doc: &Document<'_>, top: Node<'_, '_>, path: &[&str], node: Node<'a, '_>, attr: &str) -> Result<&'a str, UrdfError> {
@@ -436,171 +337,6 @@ pub(crate) fn prepass(doc: &Document<'_>) -> Result<Facts, UrdfError> {
     Ok(facts)
 }
 
-/// Reads one `<collision>` of link `top` strictly: finite numbers, positive sizes, one
-/// geometry. An unknown geometry kind is a warning (the link has no shape from it), never a
-/// silent drop.
-fn collision(
-    doc: &Document<'_>,
-    top: Node<'_, '_>,
-    c: Node<'_, '_>,
-    warnings: &mut Vec<String>,
-) -> Result<Option<crate::LinkCollision>, UrdfError> {
-    let link = top.attribute("name").unwrap_or_default().to_string();
-    Ok(placed_geometry(doc, top, c, "collision", warnings)?.map(|(xyz, rpy, geometry)| crate::LinkCollision {
-        link,
-        name: c.attribute("name").map(str::to_string),
-        xyz,
-        rpy,
-        geometry,
-    }))
-}
-
-/// Reads one `<visual>` of link `top` with the checks of a `<collision>`; since a visual
-/// never enters the dynamics or the collision checks, a bad one is a warning (the link is
-/// drawn without it), not an error. The material's colour is its inline `<color rgba>`;
-/// a colour given only by name is resolved later against the top-level materials.
-fn visual(doc: &Document<'_>, top: Node<'_, '_>, v: Node<'_, '_>, warnings: &mut Vec<String>) -> Option<crate::LinkVisual> {
-    let link = top.attribute("name").unwrap_or_default().to_string();
-    let (xyz, rpy, geometry) = match placed_geometry(doc, top, v, "visual", warnings) {
-        Ok(Some(g)) => g,
-        Ok(None) => return None,
-        Err(e) => {
-            warnings.push(format!("{e}; link `{link}` is drawn without this <visual>"));
-            return None;
-        }
-    };
-    let material = children(v, "material").next().map(|m| crate::VisualMaterial {
-        name: m.attribute("name").map(str::to_string),
-        rgba: material_color(doc, top, m, warnings),
-        texture: children(m, "texture").next().and_then(|t| t.attribute("filename")).map(str::to_string),
-    });
-    Some(crate::LinkVisual { link, name: v.attribute("name").map(str::to_string), xyz, rpy, geometry, material })
-}
-
-/// The `<color rgba>` of a `<material>` (four numbers in [0, 1]); a bad one is a warning.
-fn material_color(doc: &Document<'_>, top: Node<'_, '_>, m: Node<'_, '_>, warnings: &mut Vec<String>) -> Option<[f64; 4]> {
-    let c = children(m, "color").next()?;
-    let text = c.attribute("rgba")?;
-    let where_ = || {
-        if top == m {
-            format!("<material name=\"{}\"> <color> attribute `rgba` (line {})", m.attribute("name").unwrap_or(""), line_of(doc, c))
-        } else {
-            location(doc, top, &["visual", "material", "color"], Some("rgba"), c)
-        }
-    };
-    match parse_numbers(text, 4) {
-        Ok(v) if v.iter().all(|x| (0.0..=1.0).contains(x)) => Some([v[0], v[1], v[2], v[3]]),
-        Ok(_) => {
-            warnings.push(format!("{}: each component must be in [0, 1], got `{text}`; colour ignored", where_()));
-            None
-        }
-        Err(e) => {
-            warnings.push(format!("{}: {e}; colour ignored", where_()));
-            None
-        }
-    }
-}
-
-/// The `<origin>` and `<geometry>` of a `<collision>` or `<visual>` element (`el`), strictly:
-/// finite numbers, positive sizes, one geometry. `Ok(None)` (and a warning) for an unknown
-/// geometry kind.
-#[allow(clippy::type_complexity)] // (xyz, rpy, geometry), read once by two callers
-fn placed_geometry(
-    doc: &Document<'_>,
-    top: Node<'_, '_>,
-    c: Node<'_, '_>,
-    el: &'static str,
-    warnings: &mut Vec<String>,
-) -> Result<Option<([f64; 3], [f64; 3], crate::CollisionGeometry)>, UrdfError> {
-    use crate::CollisionGeometry;
-    let link = top.attribute("name").unwrap_or_default().to_string();
-    let num = |path: &[&str], node: Node<'_, '_>, attr: &str, n: usize| -> Result<Vec<f64>, UrdfError> {
-        let v = require_attr(doc, top, path, node, attr)?;
-        check_number(v, n, Policy::Finite, || location(doc, top, path, Some(attr), node))
-    };
-    let positive = |path: &[&str], node: Node<'_, '_>, attr: &str, v: &[f64]| -> Result<(), UrdfError> {
-        if v.iter().any(|x| *x <= 0.0) {
-            return Err(xml_err(format!(
-                "{}: must be > 0, got `{}`",
-                location(doc, top, path, Some(attr), node),
-                node.attribute(attr).unwrap_or("")
-            )));
-        }
-        Ok(())
-    };
-    let mut it = children(c, "origin");
-    let origin = it.next();
-    if let Some(second) = it.next() {
-        return Err(xml_err(format!("{}: <origin> may appear only once", location(doc, top, &[el, "origin"], None, second))));
-    }
-    let (mut xyz, mut rpy) = ([0.0; 3], [0.0; 3]);
-    if let Some(o) = origin {
-        for (attr, out) in [("xyz", &mut xyz), ("rpy", &mut rpy)] {
-            if o.attribute(attr).is_some() {
-                out.copy_from_slice(&num(&[el, "origin"], o, attr, 3)?);
-            }
-        }
-    }
-    let geoms: Vec<Node<'_, '_>> = children(c, "geometry").collect();
-    let g = match geoms.as_slice() {
-        [g] => *g,
-        [] => return Err(xml_err(format!("{}: missing <geometry>", location(doc, top, &[el], None, c)))),
-        [_, second, ..] => {
-            return Err(xml_err(format!("{}: <geometry> may appear only once", location(doc, top, &[el, "geometry"], None, *second))))
-        }
-    };
-    let shapes: Vec<Node<'_, '_>> = g.children().filter(|n| n.is_element()).collect();
-    let s = match shapes.as_slice() {
-        [s] => *s,
-        [] => return Err(xml_err(format!("{}: empty <geometry>", location(doc, top, &[el, "geometry"], None, g)))),
-        [_, second, ..] => {
-            return Err(xml_err(format!("{}: more than one shape in <geometry>", location(doc, top, &[el, "geometry"], None, *second))))
-        }
-    };
-    let kind = s.tag_name().name();
-    let path = [el, "geometry", kind];
-    let geometry = match kind {
-        "box" => {
-            let size = num(&path, s, "size", 3)?;
-            positive(&path, s, "size", &size)?;
-            CollisionGeometry::Box { size: [size[0], size[1], size[2]] }
-        }
-        "cylinder" => {
-            let radius = num(&path, s, "radius", 1)?;
-            positive(&path, s, "radius", &radius)?;
-            let length = num(&path, s, "length", 1)?;
-            positive(&path, s, "length", &length)?;
-            CollisionGeometry::Cylinder { radius: radius[0], length: length[0] }
-        }
-        "sphere" => {
-            let radius = num(&path, s, "radius", 1)?;
-            positive(&path, s, "radius", &radius)?;
-            CollisionGeometry::Sphere { radius: radius[0] }
-        }
-        "mesh" => {
-            let filename = require_attr(doc, top, &path, s, "filename")?.trim().to_string();
-            let scale = if s.attribute("scale").is_some() {
-                let v = num(&path, s, "scale", 3)?;
-                if v.contains(&0.0) {
-                    return Err(xml_err(format!("{}: must not be 0", location(doc, top, &path, Some("scale"), s))));
-                }
-                [v[0], v[1], v[2]]
-            } else {
-                [1.0; 3]
-            };
-            CollisionGeometry::Mesh { filename, scale }
-        }
-        other => {
-            warnings.push(format!(
-                "{}: unknown geometry <{other}>; link `{link}` has no {el} shape from it",
-                location(doc, top, &[el, "geometry"], None, s)
-            ));
-            return Ok(None);
-        }
-    };
-    Ok(Some((xyz, rpy, geometry)))
-}
-
 /// Checks the numeric attributes and singleton elements below `top`, recursively.
 fn check_tree<'a>(
     doc: &Document<'_>,
@@ -644,56 +380,6 @@ fn check_tree<'a>(
     Ok(())
 }
 
-/// Reads one `<transmission>`: the joints it names and its drive data (Drake and ROS tags).
-fn transmission(doc: &Document<'_>, top: Node<'_, '_>, k: usize) -> Result<TransmissionFacts, UrdfError> {
-    let label = match top.attribute("name") {
-        Some(n) => n.to_string(),
-        None => format!("#{k} (line {})", line_of(doc, top)),
-    };
-    let mut joints = Vec::new();
-    for j in children(top, "joint") {
-        joints.push(require_attr(doc, top, &["joint"], j, "name")?.to_string());
-    }
-    let read = |path: &[&str], node: Node<'_, '_>, attr: Option<&str>, slot: &mut Option<f64>| -> Result<(), UrdfError> {
-        let value = match attr {
-            Some(a) => require_attr(doc, top, path, node, a)?,
-            None => node.text().unwrap_or(""),
-        };
-        let v = check_number(value, 1, Policy::Finite, || location(doc, top, path, attr, node))?[0];
-        if slot.is_some() {
-            return Err(xml_err(format!("{}: given twice", location(doc, top, path, None, node))));
-        }
-        *slot = Some(v);
-        Ok(())
-    };
-    let mut actuators = Vec::new();
-    let mut legacy = ActuatorFacts::default();
-    for el in top.children().filter(|c| c.is_element()) {
-        match el.tag_name().name() {
-            "actuator" => {
-                let mut a = ActuatorFacts::default();
-                for c in el.children().filter(|c| c.is_element()) {
-                    match c.tag_name().name() {
-                        "rotor_inertia" => read(&["actuator", "drake:rotor_inertia"], c, Some("value"), &mut a.rotor_inertia)?,
-                        "gear_ratio" => read(&["actuator", "drake:gear_ratio"], c, Some("value"), &mut a.gear_ratio)?,
-                        "mechanicalReduction" => read(&["actuator", "mechanicalReduction"], c, None, &mut a.reduction)?,
-                        _ => {}
-                    }
-                }
-                if !a.is_empty() {
-                    actuators.push(a);
-                }
-            }
-            "mechanicalReduction" => read(&["mechanicalReduction"], el, None, &mut legacy.reduction)?,
-            _ => {}
-        }
-    }
-    if !legacy.is_empty() {
-        actuators.push(legacy);
-    }
-    Ok(TransmissionFacts { label, joints, actuators })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -703,13 +389,5 @@ mod tests {
         let t = "<?xml version=\"1.0\"?>\n<!-- <x> -->\n<!DOCTYPE robot>\n<robot name=\"a\"/>";
         let at = root_name_end(t).unwrap();
         assert_eq!(&t[..at].rsplit('<').next().unwrap(), &"robot");
-    }
-
-    #[test]
-    fn parse_numbers_is_strict() {
-        assert_eq!(parse_numbers(" 1 2\t3 ", 3).unwrap(), vec![1.0, 2.0, 3.0]);
-        assert!(parse_numbers("1 abc 2 3", 3).is_err());
-        assert!(parse_numbers("1 2", 3).is_err());
-        assert!(parse_numbers("", 1).is_err());
     }
 }
