@@ -4,7 +4,7 @@
 
 use nalgebra::{Matrix3, Matrix6, RealField, Vector3};
 
-use super::{cross_columns, skew, sym_congruence, Force, Motion, Transform};
+use super::{cross_columns, mat_tr_vec, mat_vec, skew, sym_congruence, Force, Motion, Transform};
 
 /// Rigid-body spatial inertia in the frame of its body: mass `m`, first moment `h = m c`
 /// (c: centre of mass) and rotational inertia `Ī` about the frame origin (RBDA eq. 2.63):
@@ -51,7 +51,7 @@ impl<T: RealField + Copy> RigidInertia<T> {
     /// `I m = [Ī ω + h × v; m v − h × ω]`.
     #[inline(always)]
     pub fn mul_motion(&self, m: &Motion<T>) -> Force<T> {
-        Force { n: self.i * m.w + self.h.cross(&m.v), f: m.v * self.m - self.h.cross(&m.w) }
+        Force { n: mat_vec(&self.i, &m.w) + self.h.cross(&m.v), f: m.v * self.m - self.h.cross(&m.w) }
     }
 
     /// Expresses an inertia given in B coordinates in A coordinates, `Xᵀ I X` with `x = ᴮX_A`.
@@ -122,7 +122,7 @@ impl<T: RealField + Copy> ArticulatedInertia<T> {
     /// `Iᴬ m`.
     #[inline(always)]
     pub fn mul_motion(&self, m: &Motion<T>) -> Force<T> {
-        Force { n: self.a * m.w + self.b * m.v, f: self.b.tr_mul(&m.w) + self.c * m.v }
+        Force { n: mat_vec(&self.a, &m.w) + mat_vec(&self.b, &m.v), f: mat_tr_vec(&self.b, &m.w) + mat_vec(&self.c, &m.v) }
     }
 
     /// `Iᴬ − U Uᵀ / d` with `U = [u_n; u_f]` given as a force.
