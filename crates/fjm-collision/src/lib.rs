@@ -12,14 +12,18 @@
 //!   [`CollisionWorkspace`] made from it fits it for good.
 //! - [`CollisionModel::check`]: one check at a configuration: the signed clearance of every
 //!   pair (distance when apart, minus the penetration depth when in contact), the minimum
-//!   and its pair, and the contacts. Pairs whose bounding spheres are farther apart than the
-//!   smallest clearance found so far are skipped (exact: they can be neither the minimum nor
-//!   in contact). Does not allocate while no pair is in contact (parry's
-//!   penetration depth, EPA, allocates its own buffers). Each of parry's answers is checked
-//!   against the shapes' support functions (a lower and an upper bound that must agree to
-//!   1e-10 m); a GJK distance that stopped short is polished near its direction, and a contact
-//!   answer that fails or does not hold up is replaced by the support-function signed
-//!   distance ([`penetration`]): exact to 1e-9 m, never a silent depth of 0.
+//!   and its pair, and the contacts; a non-finite configuration (a diverged state) is a
+//!   [`CheckError`], not a panic. Pairs are first bounded by their bounding spheres and
+//!   capsules: the pairs whose bounds overlap (the only ones that can be in contact) are
+//!   computed first, and a pair whose bound is at least the smallest clearance found so far
+//!   is skipped (exact: it can be neither the minimum nor in contact). One GJK per pair; for
+//!   overlapping shapes parry's penetration solver (EPA) starts from GJK's simplex and keeps
+//!   its buffers in the [`CollisionWorkspace`], so a check does not allocate once they have
+//!   grown. Each of parry's answers is checked against the shapes' support functions (a
+//!   lower and an upper bound that must agree to 1e-10 m); a GJK distance that stopped short
+//!   is polished near its direction, and a contact answer that fails or does not hold up is
+//!   replaced by the support-function signed distance ([`penetration`]): exact to 1e-9 m,
+//!   never a silent depth of 0.
 //! - [`inertia_from_geometry`]: mass properties of a link from its collision shapes at a
 //!   density (opt-in; for URDFs without `<inertial>`).
 //!
@@ -45,7 +49,7 @@
 //!   </robot>"#).unwrap();
 //! let cm = CollisionModel::new(&robot, &CollisionOptions::default()).unwrap();
 //! let mut ws = CollisionWorkspace::new(&robot.model, &cm);
-//! let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0]);
+//! let c = cm.check(&robot.model, &mut ws, &[0.0, 0.0]).unwrap();
 //! // base sphere (r = 0.1) at the origin, link b's sphere (r = 0.2) at x = 1: 0.7 apart.
 //! assert!((c.min_clearance - 0.7).abs() < 1e-12);
 //! assert_eq!(cm.pair_names(c.closest.unwrap()), ("base".to_string(), "b".to_string()));
@@ -65,8 +69,8 @@ mod shape;
 mod srdf;
 
 pub use builder::CollisionModelBuilder;
-pub use error::CollisionError;
+pub use error::{CheckError, CollisionError};
 pub use inertia::{inertia_from_geometry, shape_mass_properties};
 pub use model::{CollisionModel, CollisionOptions};
 pub use obstacle::{Obstacle, ObstacleShape};
-pub use query::{signed_distance, Check, CollisionWorkspace, Contact, Pair};
+pub use query::{signed_distance, Check, CollisionWorkspace, Contact, Pair, MAX_REACH};
