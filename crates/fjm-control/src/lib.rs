@@ -4,7 +4,8 @@
 //! the [`rafsmc`] (robust-adaptive finite-time sliding mode control, made well-posed for n
 //! joints — docs/deviations.md §3), and the [`baselines`] (boundary-layer SMC, PD + gravity
 //! compensation, composite control). The [`reference`] module makes the desired states, the
-//! [`surface`] module designs C, [`spec`] builds a controller from scenario data, [`signals`]
+//! [`surface`] module designs C, [`spec`] builds a controller from scenario data ([`kind`]
+//! names the built-in kinds and presets), [`signals`]
 //! says what a controller's diagnostics and internal states mean.
 
 #![warn(missing_docs)]
