@@ -28,16 +28,16 @@ impl std::str::FromStr for MimicMode {
     }
 }
 
-/// Opt-ins of the loader (all off by default: the strict behaviour of [`parse_urdf`]).
+/// Opt-ins of the loader (all off by default: the strict behaviour of [`parse_urdf`](crate::parse_urdf)).
 #[derive(Clone, Copy, Default)]
 pub struct LoadOptions<'a> {
     /// Whether mimic joints follow their leader (default) or stay independent.
     pub mimic: MimicMode,
-    /// Mass properties for links without `<inertial>` (see [`parse_urdf_filling_inertia`]).
+    /// Mass properties for links without `<inertial>` (see [`parse_urdf_filling_inertia`](crate::parse_urdf_filling_inertia)).
     pub fill: Option<InertiaFill<'a>>,
     /// Replace every inertia tensor the model builder would refuse (not positive definite,
     /// triangle inequality violated) by the nearest physically consistent one
-    /// ([`repair_inertia`]); each change is listed in [`Robot::repaired_inertia`] and as a
+    /// ([`repair_inertia`](crate::repair_inertia)); each change is listed in [`Robot::repaired_inertia`](crate::Robot::repaired_inertia) and as a
     /// warning naming the link, with the old and new principal moments.
     pub repair_inertia: bool,
 }

@@ -25,7 +25,7 @@ pub struct Robot {
     /// Things that loaded but deserve a look (mimic joints kept independent, a
     /// revolute joint without `<limit>`, an axis that was not a unit vector, …).
     pub warnings: Vec<String>,
-    /// The file it came from ([`load_urdf`]); `None` for [`parse_urdf`].
+    /// The file it came from ([`load_urdf`](crate::load_urdf)); `None` for [`parse_urdf`](crate::parse_urdf).
     pub source: Option<PathBuf>,
     /// Every `<collision>` element, as written (plain data; `fjm-collision` makes shapes).
     pub collisions: Vec<LinkCollision>,
@@ -33,10 +33,10 @@ pub struct Robot {
     /// in document order, with the colour of a material referenced by name resolved.
     pub visuals: Vec<LinkVisual>,
     /// Links without `<inertial>` whose mass properties were filled in by
-    /// [`parse_urdf_filling_inertia`] (empty otherwise), in document order.
+    /// [`parse_urdf_filling_inertia`](crate::parse_urdf_filling_inertia) (empty otherwise), in document order.
     pub filled_inertia: Vec<String>,
     /// Links whose physically impossible inertia tensor was replaced
-    /// ([`LoadOptions::repair_inertia`]; empty otherwise), in document order.
+    /// ([`LoadOptions::repair_inertia`](crate::LoadOptions::repair_inertia); empty otherwise), in document order.
     pub repaired_inertia: Vec<InertiaRepair>,
 }
 
@@ -137,7 +137,7 @@ impl fmt::Display for JointKind {
     }
 }
 
-/// A `<mimic>` element as written (enforced unless [`MimicMode::Independent`]).
+/// A `<mimic>` element as written (enforced unless [`MimicMode::Independent`](crate::MimicMode::Independent)).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mimic {
     /// The joint it follows.

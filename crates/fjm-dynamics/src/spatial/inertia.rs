@@ -15,7 +15,7 @@ pub struct RigidInertia<T: RealField + Copy> {
     pub m: T,
     /// First moment of mass h = m c.
     pub h: Vector3<T>,
-    /// Rotational inertia about the frame origin, Ī = I_c − m [c]×².
+    /// Rotational inertia about the frame origin, `Ī = I_c − m [c]×²`.
     pub i: Matrix3<T>,
 }
 

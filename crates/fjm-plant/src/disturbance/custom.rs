@@ -12,7 +12,7 @@ use super::term::EvalContext;
 /// `eval` runs inside the plant's right-hand side, at every integrator stage: it must not
 /// allocate, lock or block, and should be cheap. Terms are `f64` only, like the built-in
 /// ones: the right-hand side adds their value as a constant ([`crate::FjmModel::rhs_generic`]
-/// takes the evaluated torques as `f64`), and linearization ([`crate::linearize`],
+/// takes the evaluated torques as `f64`), and linearization ([`crate::linearize`](mod@crate::linearize),
 /// [`crate::linearize_exact`], the pre-run check) is of the **nominal plant without
 /// disturbances** — no term, built-in or yours, enters a Jacobian.
 ///
@@ -44,10 +44,10 @@ pub trait UserTerm: Send + Sync + std::fmt::Debug + 'static {
     }
 }
 
-/// A [`Term::Custom`]: the kind's name and table as written (what serializes back, so sweeps
+/// A [`Term::Custom`](super::Term::Custom): the kind's name and table as written (what serializes back, so sweeps
 /// and the summary's scenario echo keep it) and, once built, the [`UserTerm`] that is
 /// evaluated. A term read from a file is not built until the program that registered its
-/// kind builds it (`fjm_sim::Registry`); [`Term::check`] refuses an unbuilt term.
+/// kind builds it (`fjm_sim::Registry`); [`Term::check`](super::Term::check) refuses an unbuilt term.
 #[derive(Clone)]
 pub struct CustomTerm {
     pub(super) kind: String,
@@ -92,7 +92,7 @@ impl CustomTerm {
     /// The value for joint `joint`.
     ///
     /// # Panics
-    /// If the term is not built ([`Term::check`] refuses it first).
+    /// If the term is not built ([`Term::check`](super::Term::check) refuses it first).
     #[inline]
     pub(super) fn eval(&self, ctx: &EvalContext<'_>, joint: usize) -> f64 {
         match &self.term {

@@ -129,7 +129,7 @@ impl StayBelow {
     }
 }
 
-/// The most samples [`MetricsAccumulator`] keeps as candidates for the reaching time with a
+/// The most samples [`MetricsAccumulator`](super::MetricsAccumulator) keeps as candidates for the reaching time with a
 /// relative tolerance (see there).
 pub const REACHING_CANDIDATES: usize = 1 << 16;
 

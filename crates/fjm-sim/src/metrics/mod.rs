@@ -1,5 +1,5 @@
 //! The metrics every run reports, computed sample by sample ([`MetricsAccumulator`], memory
-//! independent of the run's length) or from a whole [`Record`] ([`compute`]).
+//! independent of the run's length) or from a whole [`Record`](crate::run::Record) ([`compute`]).
 //!
 //! Per sample k, with `e = x − x_des = [e_q, e_θ, ė_q, ė_θ]`:
 //!

@@ -10,7 +10,7 @@ use crate::run::{Record, Sample, SampleSink};
 
 /// The metrics of a run computed sample by sample, in memory independent of the run's length
 /// (the one list that can grow, the candidates for a reaching time with a relative tolerance,
-/// is capped at [`REACHING_CANDIDATES`]). [`compute`] on a whole [`Record`] is this, fed every
+/// is capped at [`REACHING_CANDIDATES`](super::REACHING_CANDIDATES)). [`compute`] on a whole [`Record`] is this, fed every
 /// sample.
 #[derive(Clone, Debug)]
 pub struct MetricsAccumulator {

@@ -14,8 +14,8 @@ const TRACE_BUCKETS: usize = 2 * MAX_BUCKETS;
 /// The min/max/mean envelopes of every plotted signal of a run, built sample by sample in
 /// memory independent of the run's length: at most `2 · MAX_BUCKETS` buckets of equal sample
 /// count per signal; when they are full, neighbours merge pairwise (exact minima, maxima and
-/// means) and a bucket holds twice as many samples. Feeds [`plot_trace`] and
-/// [`plot_compare`].
+/// means) and a bucket holds twice as many samples. Feeds [`plot_trace`](super::plot_trace) and
+/// [`plot_compare`](super::plot_compare).
 ///
 /// Signals: x (4n), x_des (4n), the applied input (n), the diagnostics, the internal states,
 /// the joint deflections `r θm − q` (n) and their norm `‖r ∘ θm − q‖₂`, the three error

@@ -26,7 +26,7 @@
 //! no robot ([`Scenario::validate`]); [`LoadedScenario::build`] loads the robot and drives,
 //! checks every length against the number of joints, builds the perturbed plant, the
 //! reference, the initial state and the controller (on the **nominal** model) into a
-//! [`Simulation`].
+//! [`Simulation`](crate::run::Simulation).
 
 mod build;
 mod sections;
