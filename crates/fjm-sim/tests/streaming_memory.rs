@@ -1,6 +1,6 @@
 //! Streaming runs use memory independent of their length: a counting allocator measures the
 //! peak heap bytes of a RAFSMC run on planar2 whose samples go to the streaming sinks of
-//! `fjm run` (decimated trajectory file, online metrics, plot envelopes), for N and 10N
+//! `fjm run` (decimated trajectory file, online metrics, plot envelopes, the `--mat` rows), for N and 10N
 //! control samples, and finds no growth; the same run into a `Record` grows (the counter
 //! works). One test in this file, so no other test thread allocates meanwhile.
 
@@ -11,6 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::{planar2, scratch};
 use fjm_control::{ConsistentReference, LinkTrajectory, Reference, Signal};
+use fjm_sim::mat::MatStream;
 use fjm_sim::output::TrajectoryWriter;
 use fjm_sim::plot::PlotTrace;
 use fjm_sim::{Clock, MetricsAccumulator, MetricsOptions, Simulation};
@@ -85,14 +86,16 @@ fn streaming_peak(intervals: usize) -> usize {
     let mut traj = TrajectoryWriter::create(&dir.join("trajectory.csv"), &layout, 10).unwrap();
     let mut acc = MetricsAccumulator::new(&layout, &MetricsOptions { transient: 0.5, ..Default::default() }, None);
     let mut trace = PlotTrace::new(&layout);
-    let out = sim.run_into(None, &mut (&mut traj, &mut (&mut acc, &mut trace)), None);
+    // `--mat` with every sample: 4 001 rows stay in its first chunk, 40 001 fill nine.
+    let mut mat = MatStream::create(&dir.join("results.mat"), &layout, 1).unwrap();
+    let out = sim.run_into(None, &mut (&mut traj, &mut (&mut acc, &mut (&mut trace, &mut mat))), None);
     assert!(out.divergence.is_none() && !out.interrupted);
     assert_eq!(out.samples, intervals + 1);
     assert_eq!(traj.finish().unwrap(), (intervals + 1).div_ceil(10) + usize::from(!intervals.is_multiple_of(10)));
     let m = acc.metrics();
     assert!(m.link_error.rms_after_transient.unwrap() < 1e-2, "{m:?}");
     let peak = PEAK.load(Ordering::Relaxed) - base;
-    drop((trace, acc, layout));
+    drop((trace, acc, layout, mat));
     std::fs::remove_dir_all(&dir).ok();
     peak
 }
