@@ -28,16 +28,7 @@ use graph::{cycles, graph, read_sources, report, units, Source, Unit, ROOT};
 /// Cycles known and owned by another line of work, each with its fix; listed so that this test
 /// still fails on any *new* cycle. An entry whose cycle is gone fails the test too (remove it).
 /// Written as the test reports them: `unit: a -> b -> a`.
-const PENDING: &[(&str, &str)] = &[
-    (
-        "crates/fjm-collision/src: builder -> model -> builder",
-        "`CollisionModel::new` (model.rs) calls `CollisionModelBuilder::new`: move that constructor into builder.rs (an `impl CollisionModel` block there)",
-    ),
-    (
-        "crates/fjm-collision/src: query -> model -> query",
-        "model.rs stores `query::Pair`: define `Pair` in model.rs (or a pair.rs below both) and re-export it from query",
-    ),
-];
+const PENDING: &[(&str, &str)] = &[];
 
 #[test]
 fn no_crate_has_a_module_cycle() {

@@ -209,3 +209,16 @@ impl CollisionModelBuilder {
         }
     }
 }
+
+impl CollisionModel {
+    /// The collision shapes of `robot` with the defaults: all pairs of non-adjacent bodies,
+    /// self-collision on, no obstacles (the same as `CollisionModelBuilder::new(robot,
+    /// options)?.build()`). Meshes that cannot be loaded become [`CollisionModel::warnings`].
+    ///
+    /// # Errors
+    /// None at present for the robot itself (the URDF was checked by the loader); the result
+    /// type leaves room for stricter mesh policies.
+    pub fn new(robot: &fjm_urdf::Robot, options: &CollisionOptions) -> Result<Self, CollisionError> {
+        Ok(CollisionModelBuilder::new(robot, options)?.build())
+    }
+}

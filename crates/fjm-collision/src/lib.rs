@@ -71,6 +71,6 @@ mod srdf;
 pub use builder::CollisionModelBuilder;
 pub use error::{CheckError, CollisionError};
 pub use inertia::{inertia_from_geometry, shape_mass_properties};
-pub use model::{CollisionModel, CollisionOptions};
+pub use model::{CollisionModel, CollisionOptions, Pair};
 pub use obstacle::{Obstacle, ObstacleShape};
-pub use query::{signed_distance, Check, CollisionWorkspace, Contact, Pair, MAX_REACH};
+pub use query::{signed_distance, Check, CollisionWorkspace, Contact, MAX_REACH};

@@ -3,7 +3,6 @@
 use std::path::PathBuf;
 
 use crate::obstacle::PlacedObstacle;
-use crate::query::Pair;
 use crate::shape::LinkShape;
 use crate::Obstacle;
 
@@ -13,6 +12,16 @@ pub struct CollisionOptions {
     /// Directories searched for `package://PKG/REST` (as `DIR/PKG/REST` and `DIR/REST`) and
     /// for relative file names (after the URDF's own directory).
     pub mesh_paths: Vec<PathBuf>,
+}
+
+/// Which two things a pair is: shape indices `a < b` into the link shapes, or a link shape
+/// and an obstacle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Pair {
+    /// Two link shapes (indices into [`CollisionModel::shape_link`]).
+    SelfPair(usize, usize),
+    /// A link shape and an obstacle (index into [`CollisionModel::obstacles`]).
+    Obstacle(usize, usize),
 }
 
 /// The robot's collision shapes, the pairs to check and the obstacles. Immutable once built
@@ -41,17 +50,6 @@ impl std::fmt::Debug for CollisionModel {
 }
 
 impl CollisionModel {
-    /// The collision shapes of `robot` with the defaults: all pairs of non-adjacent bodies,
-    /// self-collision on, no obstacles (the same as `CollisionModelBuilder::new(robot,
-    /// options)?.build()`). Meshes that cannot be loaded become [`CollisionModel::warnings`].
-    ///
-    /// # Errors
-    /// None at present for the robot itself (the URDF was checked by the loader); the result
-    /// type leaves room for stricter mesh policies.
-    pub fn new(robot: &fjm_urdf::Robot, options: &CollisionOptions) -> Result<Self, crate::CollisionError> {
-        Ok(crate::CollisionModelBuilder::new(robot, options)?.build())
-    }
-
     /// The obstacles, in the order added.
     pub fn obstacles(&self) -> &[Obstacle] {
         &self.obstacles

@@ -9,17 +9,7 @@ use parry3d_f64::query::gjk::{GJKResult, VoronoiSimplex};
 use parry3d_f64::shape::SharedShape;
 
 use crate::shape::{pose_of, Capsule};
-use crate::{penetration, CheckError, CollisionModel};
-
-/// Which two things a pair is: shape indices `a < b` into the link shapes, or a link shape
-/// and an obstacle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Pair {
-    /// Two link shapes (indices into [`CollisionModel::shape_link`]).
-    SelfPair(usize, usize),
-    /// A link shape and an obstacle (index into [`CollisionModel::obstacles`]).
-    Obstacle(usize, usize),
-}
+use crate::{penetration, CheckError, CollisionModel, Pair};
 
 /// A pair in contact (signed clearance ≤ 0) at a check.
 #[derive(Clone, Copy, Debug, PartialEq)]
