@@ -26,14 +26,20 @@ mod numbers;
 
 pub use numbers::{fmt_f64, fmt_f64_std, push_f64};
 
-/// Writes `bytes` to `path` atomically: `path.tmp-<pid>` in the same directory, then rename.
+/// The hidden temporary file `.<name>.<what>-<pid>` beside `path` (same directory, so a rename
+/// onto `path` is atomic).
+pub(crate) fn temp_sibling(path: &Path, what: &str) -> PathBuf {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
+    dir.join(format!(".{name}.{what}-{}", std::process::id()))
+}
+
+/// Writes `bytes` to `path` atomically: `.<name>.tmp-<pid>` beside it (`temp_sibling`), then rename.
 ///
 /// # Errors
 /// The I/O error, with the path in the message.
 pub fn atomic_write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let tmp = temp_sibling(path, "tmp");
     let ctx = |e: std::io::Error, p: &Path| std::io::Error::new(e.kind(), format!("{}: {e}", p.display()));
     {
         let mut f = std::fs::File::create(&tmp).map_err(|e| ctx(e, &tmp))?;

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 use super::{double_head, file_header, invalid, is_matlab_name, json_to_mat, matlab_name, matrix, MatValue};
-use crate::output::{trajectory_header, written_indices};
+use crate::output::{temp_sibling, trajectory_header, written_indices};
 use crate::run::{Record, Sample, SampleSink};
 use crate::summary::Summary;
 
@@ -156,7 +156,7 @@ fn write_plan(w: &mut dyn Write, plan: &[(String, ResultVar)], src: &mut dyn Col
 /// Writes `plan` to `path` through a temporary file in its directory, then renames it.
 fn write_plan_to(path: &Path, plan: &[(String, ResultVar)], src: &mut dyn ColumnSource) -> io::Result<()> {
     let ctx = |e: io::Error, p: &Path| io::Error::new(e.kind(), format!("{}: {e}", p.display()));
-    let tmp = sibling(path, "tmp");
+    let tmp = temp_sibling(path, "tmp");
     let result = (|| {
         let mut w = BufWriter::with_capacity(1 << 16, File::create(&tmp)?);
         write_plan(&mut w, plan, src)?;
@@ -167,13 +167,6 @@ fn write_plan_to(path: &Path, plan: &[(String, ResultVar)], src: &mut dyn Column
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(|e| ctx(e, path))
-}
-
-/// `.<name>.<what>-<pid>` next to `path`.
-fn sibling(path: &Path, what: &str) -> PathBuf {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
-    dir.join(format!(".{name}.{what}-{}", std::process::id()))
 }
 
 /// Writes the MAT-file of a run to `path`: the samples of `rec` that `trajectory.csv` keeps
@@ -301,7 +294,7 @@ impl MatStream {
 
     fn with_chunk(path: &Path, layout: &Record, decimate: usize, chunk: usize) -> io::Result<Self> {
         let width = row_width(layout);
-        let cols = sibling(path, "columns");
+        let cols = temp_sibling(path, "columns");
         let store =
             ColumnStore::create(cols.clone(), width, chunk).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", cols.display())))?;
         let mut layout = layout.clone();
