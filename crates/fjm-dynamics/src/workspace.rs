@@ -36,7 +36,7 @@ pub struct Workspace<T: RealField + Copy> {
     pub(crate) pa: Vec<Force<T>>,
     /// `U_i = Iᴬ_i S_i` (nb).
     pub(crate) u: Vec<Force<T>>,
-    /// `d_i = S_iᵀ U_i` (nb).
+    /// `1 / d_i` with `d_i = S_iᵀ U_i` (nb).
     pub(crate) d: Vec<T>,
     /// `u_i = τ_i − S_iᵀ pᴬ_i` (nb).
     pub(crate) uu: Vec<T>,

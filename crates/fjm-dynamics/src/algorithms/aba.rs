@@ -28,6 +28,11 @@ pub(crate) fn aba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace
     for i in 0..nb {
         xup[i] = joint[i].jcalc(&x_tree[i], q[i]);
     }
+    // The value a child needs from its parent is carried in registers when the parent is the
+    // previous body (a chain): reading it back from the slice right after it was stored costs
+    // a failed store-to-load forwarding whenever the compiler splits the store and the load
+    // into different vector widths (it does with AVX). Same values, same order of operations.
+    let mut v_prev = Motion::zero();
     for i in 0..nb {
         let ji = &joint[i];
         let x = xup[i];
@@ -41,10 +46,12 @@ pub(crate) fn aba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace
             Some(p) => {
                 assert!(p < i);
                 // v_i = ⁱX_λ v_λ + v_J;  c_i = v_i ×ₘ v_J
-                let vi = x.apply_motion(&v[p]) + vj;
+                let vp = if p + 1 == i { v_prev } else { v[p] };
+                let vi = x.apply_motion(&vp) + vj;
                 (vi, ji.cross_s(&vi, qd[i]))
             }
         };
+        v_prev = vi;
         v[i] = vi;
         c[i] = ci;
         let inertia = &inertia[i];
@@ -56,43 +63,76 @@ pub(crate) fn aba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace
     // U_r = I^A_r S_r, so a child i of r adds ⁱX_rᵀ I^a (ⁱX_r S_r) to U_r instead of its
     // transformed articulated inertia to I^A_r (a motion transform, an inertia product and a
     // force transform instead of a 6×6 congruence).
+    // The contribution of body i to its parent i − 1 (a chain) is carried in registers into
+    // the next iteration instead of through ias/pas/us (see pass 1); a parent elsewhere gets
+    // it in the slices. Either way it is added to what the parent's later children (higher
+    // indices, already visited) left there, in the same order as before.
+    let mut carry: Option<(ArticulatedInertia<T>, Force<T>, Force<T>)> = None;
     for i in (0..nb).rev() {
         let ji = &joint[i];
         // U_i = I^A_i S_i;  d_i = S_iᵀ U_i;  u_i = τ_i − S_iᵀ p^A_i
-        let ia_i = ias[i];
-        let pa_i = pas[i];
+        let carried = carry.take();
+        let mut ia_i = ias[i];
+        let mut pa_i = pas[i];
+        if let Some((_, pa_c, _)) = &carried {
+            pa_i += *pa_c;
+        }
         let u = match parent[i] {
-            Some(_) => ji.articulated_s(&ia_i),
-            None => us[i] + ji.articulated_s(&ia_i),
+            Some(_) => {
+                if let Some((ia_c, _, _)) = &carried {
+                    ia_i.add_assign(ia_c);
+                }
+                ji.articulated_s(&ia_i)
+            }
+            None => {
+                let mut u_r = us[i];
+                if let Some((_, _, u_c)) = &carried {
+                    u_r += *u_c;
+                }
+                u_r + ji.articulated_s(&ia_i)
+            }
         };
         let d = ji.s_dot(&u);
         let uu = tau[i] - ji.s_dot(&pa_i);
+        // 1 / d_i once here: pass 3 multiplies, so no division sits on its chain.
+        let d_inv = T::one() / d;
         us[i] = u;
-        ds[i] = d;
+        ds[i] = d_inv;
         uus[i] = uu;
         if let Some(p) = parent[i] {
             assert!(p < i);
-            let d_inv = T::one() / d;
             // I^a = I^A_i − U_i U_iᵀ / d_i;  p^a = p^A_i + I^a c_i + U_i u_i / d_i
             let ia = ia_i.sub_rank_one(&u, d_inv);
             let pa = pa_i + ia.mul_motion(&c[i]) + u.scale(uu * d_inv);
             // I^A_λ += ⁱX_λᵀ I^a ⁱX_λ;  p^A_λ += ⁱX_λᵀ p^a
             let x = &xup[i];
-            if parent[p].is_none() {
+            let (ia_p, u_p) = if parent[p].is_none() {
                 let m = x.apply_motion(&joint[p].s_scale(T::one()));
-                us[p] += x.tr_apply_force(&ia.mul_motion(&m));
+                (ArticulatedInertia::zero(), x.tr_apply_force(&ia.mul_motion(&m)))
             } else {
-                ias[p].add_assign(&ia.transform_to_parent(x));
+                (ia.transform_to_parent(x), Force::zero())
+            };
+            let pa_p = x.tr_apply_force(&pa);
+            if p + 1 == i {
+                carry = Some((ia_p, pa_p, u_p));
+            } else {
+                if parent[p].is_none() {
+                    us[p] += u_p;
+                } else {
+                    ias[p].add_assign(&ia_p);
+                }
+                pas[p] += pa_p;
             }
-            pas[p] += x.tr_apply_force(&pa);
         }
     }
     // Pass 3: accelerations, base to tip.
     let a_grav = base_acceleration(model);
+    let mut a_prev = Motion::zero();
     for i in 0..nb {
         // a' = ⁱX_λ a_λ + c_i
         let a_parent = match parent[i] {
             None => a_grav,
+            Some(p) if p + 1 == i => a_prev,
             Some(p) => {
                 assert!(p < i);
                 a[p]
@@ -100,8 +140,10 @@ pub(crate) fn aba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspace
         };
         let a1 = xup[i].apply_motion(&a_parent) + c[i];
         // q̈_i = (u_i − U_iᵀ a') / d_i;  a_i = a' + S_i q̈_i
-        let qddi = (uus[i] - a1.dot(&us[i])) / ds[i];
+        let qddi = (uus[i] - a1.dot(&us[i])) * ds[i];
         qdd[i] = qddi;
-        a[i] = a1 + joint[i].s_scale(qddi);
+        let ai = a1 + joint[i].s_scale(qddi);
+        a_prev = ai;
+        a[i] = ai;
     }
 }

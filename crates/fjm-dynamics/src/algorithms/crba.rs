@@ -4,6 +4,7 @@ use nalgebra::{DMatrix, RealField};
 
 use super::check_len;
 use crate::model::Model;
+use crate::spatial::RigidInertia;
 use crate::workspace::Workspace;
 
 /// Mass matrix `D(q)` (symmetric, both triangles written). Does not allocate.
@@ -35,9 +36,17 @@ pub(crate) fn crba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspac
     // a child i of r: one motion transform per child and a dot product per column instead of
     // a force transform per column, and D_rr = S_rᵀ I_r S_r + Σ_i (ⁱX_r S_r)ᵀ I^c_i (ⁱX_r S_r)
     // instead of the composite inertia of r.
+    // The inertia body i adds to its parent i − 1 (a chain) is carried into the next
+    // iteration in registers instead of through ic (reading it back right after the store
+    // can miss store-to-load forwarding when the store and the load are split into different
+    // vector widths); added to what the parent's other children left there, as before.
+    let mut carry: Option<RigidInertia<T>> = None;
     for i in (0..nb).rev() {
         let ji = &joint[i];
-        let ici = ic[i];
+        let ici = match carry.take() {
+            None => ic[i],
+            Some(t) => ic[i].add(&t),
+        };
         let Some(p) = parent[i] else {
             // D_ii (root) = S_iᵀ I_i S_i + the children's terms already in place.
             dm[i * nb + i] += ji.s_dot(&ji.inertia_s(&ici));
@@ -68,7 +77,11 @@ pub(crate) fn crba_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspac
         } else {
             // I^c_λ += ⁱX_λᵀ I^c_i ⁱX_λ
             let t = ici.transform_to_parent(&x);
-            ic[p] = ic[p].add(&t);
+            if p + 1 == i {
+                carry = Some(t);
+            } else {
+                ic[p] = ic[p].add(&t);
+            }
             // F_j = ⁱX_λᵀ F_j for the whole subtree (one transform, kept in registers)
             for fj in fs.iter_mut() {
                 *fj = x.tr_apply_force(fj);
