@@ -41,6 +41,7 @@
 pub mod algorithms;
 pub mod drive_hint;
 pub mod error;
+mod fused;
 pub mod linalg;
 pub mod mimic;
 pub mod model;

@@ -46,6 +46,10 @@ pub(crate) fn sin_cos_f64(x: f64) -> (f64, f64) {
     let k = shifted - ROUNDER;
     // The low bits of the shifted sum are k mod 2^n (two's complement for negative k).
     let quadrant = shifted.to_bits();
+    if cfg!(target_feature = "fma") {
+        let (s, c) = sin_cos_reduced_fused(x, k);
+        return place_in_quadrant(s, c, quadrant);
+    }
     let r = ((x - k * C1) - k * C2) - k * C3;
     let z = r * r;
     // sin r = r + r z (−1/3! + z (1/5! − …)), to r¹⁷.
@@ -62,6 +66,44 @@ pub(crate) fn sin_cos_f64(x: f64) -> (f64, f64) {
             + z * (1.0 / 40_320.0
                 + z * (-1.0 / 3_628_800.0 + z * (1.0 / 479_001_600.0 + z * (-1.0 / 87_178_291_200.0 + z * (1.0 / 20_922_789_888_000.0))))));
     let c = (1.0 - 0.5 * z) + z * z * pc;
+    place_in_quadrant(s, c, quadrant)
+}
+
+/// The same reduction and polynomials as [`sin_cos_f64`] with fused multiply–adds (Horner
+/// steps and the Cody–Waite terms), for targets with FMA; `k` is the nearest integer to x 2/π.
+#[inline(always)]
+fn sin_cos_reduced_fused(x: f64, k: f64) -> (f64, f64) {
+    let r = (-k).mul_add(C3, (-k).mul_add(C2, (-k).mul_add(C1, x)));
+    let z = r * r;
+    let h =
+        |coefficients: &[f64]| coefficients.iter().rev().skip(1).fold(coefficients[coefficients.len() - 1], |acc, &c| acc.mul_add(z, c));
+    let ps = h(&[
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362_880.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 1_307_674_368_000.0,
+        1.0 / 355_687_428_096_000.0,
+    ]);
+    let s = (r * z).mul_add(ps, r);
+    let pc = h(&[
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40_320.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 87_178_291_200.0,
+        1.0 / 20_922_789_888_000.0,
+    ]);
+    let c = (z * z).mul_add(pc, (-0.5f64).mul_add(z, 1.0));
+    (s, c)
+}
+
+/// `(sin x, cos x)` from `(sin r, cos r)` of the reduced angle and the quadrant bits.
+#[inline(always)]
+fn place_in_quadrant(s: f64, c: f64, quadrant: u64) -> (f64, f64) {
     // Quadrant q: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s) for q = 0, 1, 2, 3.
     let swap = (quadrant & 1).wrapping_neg();
     let (sb, cb) = (s.to_bits(), c.to_bits());

@@ -117,6 +117,11 @@ impl<T: RealField + Copy> Joint<T> {
             Joint::Revolute(axis) => {
                 let (s, c) = crate::trig::sin_cos(q);
                 let e = &xt.e;
+                if crate::fused::fused::<T>() {
+                    if let Some(e_new) = rotate_rows_fused(axis, e, s, c) {
+                        return Transform { e: e_new, r: xt.r };
+                    }
+                }
                 // E = R(a, q)ᵀ E_T; rows of E_T mix for coordinate axes.
                 let e_new = match axis {
                     Axis::X => Matrix3::from_rows(&[e.row(0).into_owned(), e.row(1) * c + e.row(2) * s, e.row(2) * c - e.row(1) * s]),
@@ -194,6 +199,27 @@ impl<T: RealField + Copy> Joint<T> {
             Joint::Prismatic(a) => Force { n: axis_column(a, &ia.b), f: axis_column(a, &ia.c) },
         }
     }
+}
+
+/// `R(a, q)ᵀ E` for a coordinate axis with fused multiply–adds (`None` for a general axis):
+/// rows j, k of E become `E_j c + E_k s` and `E_k c − E_j s` ((j, k) = (1, 2), (2, 0), (0, 1)
+/// for x, y, z).
+#[inline(always)]
+fn rotate_rows_fused<T: RealField + Copy>(axis: &Axis<T>, e: &Matrix3<T>, s: T, c: T) -> Option<Matrix3<T>> {
+    use crate::fused::mul_add;
+    let (j, k) = match axis {
+        Axis::X => (1, 2),
+        Axis::Y => (2, 0),
+        Axis::Z => (0, 1),
+        Axis::General(_) => return None,
+    };
+    let mut out = *e;
+    for col in 0..3 {
+        let (ej, ek) = (e[(j, col)], e[(k, col)]);
+        out[(j, col)] = mul_add(ej, c, ek * s);
+        out[(k, col)] = mul_add(ek, c, -(ej * s));
+    }
+    Some(out)
 }
 
 pub(super) fn classify_axis(a: &Vector3<f64>) -> Axis<f64> {

@@ -5,6 +5,7 @@
 use nalgebra::{Matrix3, Matrix6, RealField, Vector3};
 
 use super::{cross_columns, mat_tr_vec, mat_vec, skew, sym_congruence, Force, Motion, Transform};
+use crate::fused::{axpy, cross, dot, fused, mat_mul, mat_tr_mul, mul_add, sub_outer};
 
 /// Rigid-body spatial inertia in the frame of its body: mass `m`, first moment `h = m c`
 /// (c: centre of mass) and rotational inertia `Ī` about the frame origin (RBDA eq. 2.63):
@@ -51,7 +52,7 @@ impl<T: RealField + Copy> RigidInertia<T> {
     /// `I m = [Ī ω + h × v; m v − h × ω]`.
     #[inline(always)]
     pub fn mul_motion(&self, m: &Motion<T>) -> Force<T> {
-        Force { n: mat_vec(&self.i, &m.w) + self.h.cross(&m.v), f: m.v * self.m - self.h.cross(&m.w) }
+        Force { n: mat_vec(&self.i, &m.w) + cross(&self.h, &m.v), f: m.v * self.m - cross(&self.h, &m.w) }
     }
 
     /// Expresses an inertia given in B coordinates in A coordinates, `Xᵀ I X` with `x = ᴮX_A`.
@@ -61,6 +62,17 @@ impl<T: RealField + Copy> RigidInertia<T> {
         // With [a]×[b]× = b aᵀ − (a·b) 1 and p = y + ½ m r:
         // Ī_A = Eᵀ Ī E − (p rᵀ + r pᵀ) + 2 (r·p) 1
         let r = x.r;
+        if fused::<T>() {
+            let rot = sym_congruence(&x.e, &self.i);
+            let y = mat_tr_vec(&x.e, &self.h);
+            let p = axpy(&r, self.m * nalgebra::convert::<f64, T>(0.5), &y);
+            let rp2 = dot(&r, &p) * nalgebra::convert::<f64, T>(2.0);
+            // Ī_A,kl = rot_kl − p_k r_l − r_k p_l (+ 2 r·p on the diagonal)
+            let e = |k: usize, l: usize| mul_add(-p[k], r[l], mul_add(-r[k], p[l], rot[(k, l)]));
+            let (i01, i02, i12) = (e(0, 1), e(0, 2), e(1, 2));
+            let i = Matrix3::new(e(0, 0) + rp2, i01, i02, i01, e(1, 1) + rp2, i12, i02, i12, e(2, 2) + rp2);
+            return RigidInertia { m: self.m, h: axpy(&r, self.m, &y), i };
+        }
         let y = x.e.tr_mul(&self.h);
         let p = y + r * (self.m * nalgebra::convert::<f64, T>(0.5));
         let rp2 = r.dot(&p) * nalgebra::convert::<f64, T>(2.0);
@@ -130,7 +142,7 @@ impl<T: RealField + Copy> ArticulatedInertia<T> {
     pub fn sub_rank_one(&self, u: &Force<T>, d_inv: T) -> Self {
         let un = u.n * d_inv;
         let uf = u.f * d_inv;
-        Self { a: self.a - un * u.n.transpose(), b: self.b - un * u.f.transpose(), c: self.c - uf * u.f.transpose() }
+        Self { a: sub_outer(&self.a, &un, &u.n), b: sub_outer(&self.b, &un, &u.f), c: sub_outer(&self.c, &uf, &u.f) }
     }
 
     /// `Xᵀ Iᴬ X` with `x = ᴮX_A`: expresses an inertia in B coordinates in A coordinates.
@@ -139,7 +151,7 @@ impl<T: RealField + Copy> ArticulatedInertia<T> {
         // Rotate: A' = EᵀAE, B' = EᵀBE, C' = EᵀCE; then translate by r:
         // A'' = A' − B'[r]× + [r]×B'ᵀ − [r]×C'[r]×,  B'' = B' + [r]×C',  C'' = C'
         let a1 = sym_congruence(&x.e, &self.a);
-        let b1 = x.e.tr_mul(&(self.b * x.e));
+        let b1 = mat_tr_mul(&x.e, &mat_mul(&self.b, &x.e));
         let c1 = sym_congruence(&x.e, &self.c);
         let r = &x.r;
         // [r]× C' (column by column), and B'[r]× = −([r]× B'ᵀ)ᵀ

@@ -22,14 +22,20 @@ use std::any::TypeId;
 
 use nalgebra::{Matrix3, Matrix6, RealField, Vector3, Vector6};
 
+use crate::fused::{cross, dot, fused, mat_mul, mat_tr_vec_fused, mat_vec_fused, mul_add};
+
 pub(crate) use inertia::BiasInertia;
 pub use inertia::{ArticulatedInertia, RigidInertia};
 
-/// `E v`. For f64 nalgebra's product (inlined, vectorised); for other scalars (the dual
-/// numbers of the consistent reference and the exact linearization) written out in the same
-/// order, `Σ_j E_ij v_j`: nalgebra's generic product is a call per product there.
+/// `E v`. For f64 nalgebra's product (inlined, vectorised), or fused multiply–adds where the
+/// target has them ([`crate::fused`]); for other scalars (the dual numbers of the consistent
+/// reference and the exact linearization) written out in the same order, `Σ_j E_ij v_j`:
+/// nalgebra's generic product is a call per product there.
 #[inline(always)]
 pub(crate) fn mat_vec<T: RealField + Copy>(e: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    if fused::<T>() {
+        return mat_vec_fused(e, v);
+    }
     if TypeId::of::<T>() == TypeId::of::<f64>() {
         return e * v;
     }
@@ -40,6 +46,9 @@ pub(crate) fn mat_vec<T: RealField + Copy>(e: &Matrix3<T>, v: &Vector3<T>) -> Ve
 /// `Eᵀ v`, as [`mat_vec`] (f64: nalgebra's `tr_mul`; else `Σ_i E_ij v_i` written out).
 #[inline(always)]
 pub(crate) fn mat_tr_vec<T: RealField + Copy>(e: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    if fused::<T>() {
+        return mat_tr_vec_fused(e, v);
+    }
     if TypeId::of::<T>() == TypeId::of::<f64>() {
         return e.tr_mul(v);
     }
@@ -57,8 +66,14 @@ pub fn skew<T: RealField + Copy>(a: &Vector3<T>) -> Matrix3<T> {
 /// `Eᵀ S E` for a symmetric `S`: only the upper triangle is computed, then mirrored.
 #[inline(always)]
 pub(crate) fn sym_congruence<T: RealField + Copy>(e: &Matrix3<T>, s: &Matrix3<T>) -> Matrix3<T> {
-    let se = s * e;
-    let c = |i: usize, j: usize| e[(0, i)] * se[(0, j)] + e[(1, i)] * se[(1, j)] + e[(2, i)] * se[(2, j)];
+    let se = mat_mul(s, e);
+    let c = |i: usize, j: usize| {
+        if fused::<T>() {
+            mul_add(e[(2, i)], se[(2, j)], mul_add(e[(1, i)], se[(1, j)], e[(0, i)] * se[(0, j)]))
+        } else {
+            e[(0, i)] * se[(0, j)] + e[(1, i)] * se[(1, j)] + e[(2, i)] * se[(2, j)]
+        }
+    };
     let (m00, m01, m02, m11, m12, m22) = (c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2), c(2, 2));
     Matrix3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22)
 }
@@ -66,9 +81,9 @@ pub(crate) fn sym_congruence<T: RealField + Copy>(e: &Matrix3<T>, s: &Matrix3<T>
 /// `[r]× M`, computed as the cross product of `r` with each column of `M`.
 #[inline(always)]
 pub(crate) fn cross_columns<T: RealField + Copy>(r: &Vector3<T>, m: &Matrix3<T>) -> Matrix3<T> {
-    let c0 = r.cross(&m.column(0).into_owned());
-    let c1 = r.cross(&m.column(1).into_owned());
-    let c2 = r.cross(&m.column(2).into_owned());
+    let c0 = cross(r, &m.column(0).into_owned());
+    let c1 = cross(r, &m.column(1).into_owned());
+    let c2 = cross(r, &m.column(2).into_owned());
     Matrix3::from_columns(&[c0, c1, c2])
 }
 
@@ -104,16 +119,20 @@ impl<T: RealField + Copy> Motion<T> {
     /// Motion cross product `self ×ₘ m = [ω×mω; ω×mv + v×mω]` (RBDA eq. 2.31).
     #[inline(always)]
     pub fn cross_motion(&self, m: &Motion<T>) -> Motion<T> {
-        Motion { w: self.w.cross(&m.w), v: self.w.cross(&m.v) + self.v.cross(&m.w) }
+        Motion { w: cross(&self.w, &m.w), v: cross(&self.w, &m.v) + cross(&self.v, &m.w) }
     }
     /// Force cross product `self ×* f = [ω×n + v×f; ω×f]` (RBDA eq. 2.32).
     #[inline(always)]
     pub fn cross_force(&self, f: &Force<T>) -> Force<T> {
-        Force { n: self.w.cross(&f.n) + self.v.cross(&f.f), f: self.w.cross(&f.f) }
+        Force { n: cross(&self.w, &f.n) + cross(&self.v, &f.f), f: cross(&self.w, &f.f) }
     }
     /// Scalar product with a force, `mᵀ f` (power).
     #[inline(always)]
     pub fn dot(&self, f: &Force<T>) -> T {
+        if fused::<T>() {
+            let (v, g) = (&self.v, &f.f);
+            return mul_add(v.z, g.z, mul_add(v.y, g.y, mul_add(v.x, g.x, dot(&self.w, &f.n))));
+        }
         self.w.dot(&f.n) + self.v.dot(&f.f)
     }
     /// `self · s`, scaled motion.
@@ -215,32 +234,35 @@ impl<T: RealField + Copy> Transform<T> {
     /// `X m = [E ω; E (v − r × ω)]`.
     #[inline(always)]
     pub fn apply_motion(&self, m: &Motion<T>) -> Motion<T> {
-        Motion { w: mat_vec(&self.e, &m.w), v: mat_vec(&self.e, &(m.v - self.r.cross(&m.w))) }
+        Motion { w: mat_vec(&self.e, &m.w), v: mat_vec(&self.e, &(m.v - cross(&self.r, &m.w))) }
     }
 
     /// `X⁻¹ m = [Eᵀ ω; Eᵀ v + r × Eᵀ ω]` (B to A coordinates).
     #[inline(always)]
     pub fn inv_apply_motion(&self, m: &Motion<T>) -> Motion<T> {
         let w = mat_tr_vec(&self.e, &m.w);
-        Motion { w, v: mat_tr_vec(&self.e, &m.v) + self.r.cross(&w) }
+        Motion { w, v: mat_tr_vec(&self.e, &m.v) + cross(&self.r, &w) }
     }
 
     /// `X* f = [E (n − r × f); E f]` (force from A to B coordinates).
     #[inline(always)]
     pub fn apply_force(&self, f: &Force<T>) -> Force<T> {
-        Force { n: mat_vec(&self.e, &(f.n - self.r.cross(&f.f))), f: mat_vec(&self.e, &f.f) }
+        Force { n: mat_vec(&self.e, &(f.n - cross(&self.r, &f.f))), f: mat_vec(&self.e, &f.f) }
     }
 
     /// `Xᵀ f = [Eᵀ n + r × Eᵀ f; Eᵀ f]` (force from B to A coordinates).
     #[inline(always)]
     pub fn tr_apply_force(&self, f: &Force<T>) -> Force<T> {
         let ff = mat_tr_vec(&self.e, &f.f);
-        Force { n: mat_tr_vec(&self.e, &f.n) + self.r.cross(&ff), f: ff }
+        Force { n: mat_tr_vec(&self.e, &f.n) + cross(&self.r, &ff), f: ff }
     }
 
     /// Composition `ᶜX_A = ᶜX_B · ᴮX_A` with `self = ᶜX_B`.
     #[inline(always)]
     pub fn compose(&self, b_x_a: &Transform<T>) -> Transform<T> {
+        if fused::<T>() {
+            return Transform { e: mat_mul(&self.e, &b_x_a.e), r: b_x_a.r + mat_tr_vec_fused(&b_x_a.e, &self.r) };
+        }
         Transform { e: self.e * b_x_a.e, r: b_x_a.r + b_x_a.e.tr_mul(&self.r) }
     }
 
