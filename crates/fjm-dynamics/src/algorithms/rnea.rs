@@ -27,6 +27,9 @@ pub(crate) fn rnea_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspac
     for i in 0..nb {
         xup[i] = joint[i].jcalc(&x_tree[i], q[i]);
     }
+    // A parent that is the previous body (a chain) hands v, a and f over in registers, as in
+    // aba.rs: no store-then-reload through the slices (same values, same order).
+    let (mut v_prev, mut a_prev) = (Motion::zero(), Motion::zero());
     for i in 0..nb {
         let ji = &joint[i];
         let x = xup[i];
@@ -37,26 +40,37 @@ pub(crate) fn rnea_tree<T: RealField + Copy>(model: &Model<T>, ws: &mut Workspac
             None => (vj, x.apply_motion(&a_grav) + ji.s_scale(qdd[i])),
             Some(p) => {
                 assert!(p < i);
+                let (vp, ap) = if p + 1 == i { (v_prev, a_prev) } else { (v[p], a[p]) };
                 // v_i = ⁱX_λ v_λ + v_J
-                let vi = x.apply_motion(&v[p]) + vj;
+                let vi = x.apply_motion(&vp) + vj;
                 // a_i = ⁱX_λ a_λ + S_i q̈_i + v_i ×ₘ v_J
-                (vi, x.apply_motion(&a[p]) + ji.s_scale(qdd[i]) + ji.cross_s(&vi, qd[i]))
+                (vi, x.apply_motion(&ap) + ji.s_scale(qdd[i]) + ji.cross_s(&vi, qd[i]))
             }
         };
+        (v_prev, a_prev) = (vi, ai);
         v[i] = vi;
         a[i] = ai;
         let inertia = &inertia[i];
         // f_i = I_i a_i + v_i ×* I_i v_i
         f[i] = inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi));
     }
+    let mut carry = None;
     for i in (0..nb).rev() {
         // τ_i = S_iᵀ f_i
-        let fi = f[i];
+        let fi = match carry.take() {
+            None => f[i],
+            Some(fc) => f[i] + fc,
+        };
         tau[i] = joint[i].s_dot(&fi);
         if let Some(p) = parent[i] {
             assert!(p < i);
             // f_λ += ⁱX_λᵀ f_i
-            f[p] += xup[i].tr_apply_force(&fi);
+            let fp = xup[i].tr_apply_force(&fi);
+            if p + 1 == i {
+                carry = Some(fp);
+            } else {
+                f[p] += fp;
+            }
         }
     }
 }

@@ -130,8 +130,7 @@ impl<T: RealField + Copy> Motion<T> {
     #[inline(always)]
     pub fn dot(&self, f: &Force<T>) -> T {
         if fused::<T>() {
-            let (v, g) = (&self.v, &f.f);
-            return mul_add(v.z, g.z, mul_add(v.y, g.y, mul_add(v.x, g.x, dot(&self.w, &f.n))));
+            return dot(&self.w, &f.n) + dot(&self.v, &f.f);
         }
         self.w.dot(&f.n) + self.v.dot(&f.f)
     }
