@@ -49,7 +49,9 @@ pub mod spatial;
 mod trig;
 pub mod workspace;
 
-pub use algorithms::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea};
+pub use algorithms::{
+    aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea, rnea_time_derivatives, TaylorWorkspace,
+};
 pub use drive_hint::DriveHint;
 pub use error::ModelError;
 pub use mimic::Coupling;

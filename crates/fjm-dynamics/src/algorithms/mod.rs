@@ -33,8 +33,10 @@ mod crba;
 mod kinematics;
 mod reduced;
 mod rnea;
+mod rnea_taylor;
 
 pub use reduced::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea};
+pub use rnea_taylor::{rnea_time_derivatives, TaylorWorkspace};
 
 use nalgebra::{RealField, Vector3};
 
