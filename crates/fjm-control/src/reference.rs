@@ -8,13 +8,13 @@
 //! θm_d = r⁻¹ (q_d + Ks⁻¹ τ_d)
 //! ```
 //!
-//! with `θ̇m_d`, `θ̈m_d` from exact `τ̇_d`, `τ̈_d`: second-order dual numbers (`Dual2`) carried
-//! through the generic-scalar RNEA ([`ConsistentReference`]). Or the 4n components of
-//! `x_des` given explicitly, as the paper does ([`ExplicitReference`]).
+//! with `θ̇m_d`, `θ̈m_d` from exact `τ̇_d`, `τ̈_d`: the second-order Taylor-mode RNEA on `f64`
+//! ([`fjm_dynamics::rnea_time_derivatives`], equal to the RNEA on second-order dual numbers to
+//! rounding) fed with the trajectory's derivatives `q_d … q_d⁗` ([`ConsistentReference`]). Or
+//! the 4n components of `x_des` given explicitly, as the paper does ([`ExplicitReference`]).
 
-use fjm_dynamics::{rnea, Model, Workspace};
+use fjm_dynamics::{rnea_time_derivatives, Model, TaylorWorkspace};
 use fjm_plant::StateMut;
-use num_dual::Dual2_64;
 use serde::{Deserialize, Serialize};
 
 /// Produces `x_des(t)` and `ẋ_des(t)` (4n each, order `[q, θm, q̇, θ̇m]`).
@@ -195,15 +195,15 @@ impl LinkTrajectory {
 /// The dynamically consistent reference of a link trajectory on a nominal model.
 pub struct ConsistentReference {
     traj: LinkTrajectory,
-    model: Model<Dual2_64>,
-    ws: Workspace<Dual2_64>,
+    model: Model<f64>,
+    ws: TaylorWorkspace,
     reduction: Vec<f64>,
     stiffness: Vec<f64>,
     link_damping: Vec<f64>,
-    q: Vec<Dual2_64>,
-    qd: Vec<Dual2_64>,
-    qdd: Vec<Dual2_64>,
-    tau: Vec<Dual2_64>,
+    /// `[q, q̇, q̈, q⃛, q⁗]` of each joint at the last sample.
+    jets: Vec<[f64; 5]>,
+    /// `[τ_d, τ̇_d, τ̈_d]` of each joint at the last sample (link damping included).
+    tau: Vec<[f64; 3]>,
 }
 
 impl ConsistentReference {
@@ -215,20 +215,15 @@ impl ConsistentReference {
         let n = rigid.nv();
         assert_eq!(traj.n(), n, "trajectory has {} joints, model nv = {n}", traj.n());
         assert!(reduction.len() == n && stiffness.len() == n && link_damping.len() == n, "expected nv = {n} drive values");
-        let model = rigid.cast::<Dual2_64>();
-        let ws = Workspace::new(&model);
-        let z = Dual2_64::new(0.0, 0.0, 0.0);
         Self {
             traj,
-            model,
-            ws,
+            model: rigid.clone(),
+            ws: TaylorWorkspace::new(rigid),
             reduction: reduction.to_vec(),
             stiffness: stiffness.to_vec(),
             link_damping: link_damping.to_vec(),
-            q: vec![z; n],
-            qd: vec![z; n],
-            qdd: vec![z; n],
-            tau: vec![z; n],
+            jets: vec![[0.0; 5]; n],
+            tau: vec![[0.0; 3]; n],
         }
     }
 
@@ -239,8 +234,7 @@ impl ConsistentReference {
 
     /// The desired link torque `τ_d` and its first two time derivatives at `t` (last sample).
     pub fn torque(&self, i: usize) -> [f64; 3] {
-        let t = self.tau[i];
-        [t.re, t.v1, t.v2]
+        self.tau[i]
     }
 }
 
@@ -252,29 +246,28 @@ impl Reference for ConsistentReference {
     fn sample(&mut self, t: f64, x_des: &mut [f64], xdot_des: &mut [f64]) {
         let n = self.model.nv();
         assert!(x_des.len() == 4 * n && xdot_des.len() == 4 * n, "expected 4n = {} entries", 4 * n);
-        for i in 0..n {
-            let d = self.traj.eval_joint(i, t);
-            // Taylor seeds in t: q(t), q̇(t), q̈(t) each with their first two derivatives.
-            self.q[i] = Dual2_64::new(d[0], d[1], d[2]);
-            self.qd[i] = Dual2_64::new(d[1], d[2], d[3]);
-            self.qdd[i] = Dual2_64::new(d[2], d[3], d[4]);
+        for (i, jet) in self.jets.iter_mut().enumerate() {
+            *jet = self.traj.eval_joint(i, t);
         }
-        rnea(&self.model, &mut self.ws, &self.q, &self.qd, &self.qdd, &mut self.tau);
+        rnea_time_derivatives(&self.model, &mut self.ws, &self.jets, &mut self.tau);
         let (xs, xds) = (StateMut::split(x_des, n), StateMut::split(xdot_des, n));
         for i in 0..n {
-            // τ_d += B_l q̇_d (link damping is part of the link equation)
-            self.tau[i] += self.qd[i] * self.link_damping[i];
-            let (q, tau) = (self.q[i], self.tau[i]);
+            let (d, tau) = (&self.jets[i], &mut self.tau[i]);
+            // τ_d += B_l q̇_d (link damping is part of the link equation), and its derivatives
+            let b = self.link_damping[i];
+            for k in 0..3 {
+                tau[k] += b * d[k + 1];
+            }
             let (r, ks) = (self.reduction[i], self.stiffness[i]);
             // θm_d = r⁻¹ (q_d + Ks⁻¹ τ_d), and its derivatives from τ̇_d, τ̈_d
-            xs.q[i] = q.re;
-            xs.theta[i] = (q.re + tau.re / ks) / r;
-            xs.qd[i] = q.v1;
-            xs.thetad[i] = (q.v1 + tau.v1 / ks) / r;
-            xds.q[i] = q.v1;
+            xs.q[i] = d[0];
+            xs.theta[i] = (d[0] + tau[0] / ks) / r;
+            xs.qd[i] = d[1];
+            xs.thetad[i] = (d[1] + tau[1] / ks) / r;
+            xds.q[i] = d[1];
             xds.theta[i] = xs.thetad[i];
-            xds.qd[i] = q.v2;
-            xds.thetad[i] = (q.v2 + tau.v2 / ks) / r;
+            xds.qd[i] = d[2];
+            xds.thetad[i] = (d[2] + tau[2] / ks) / r;
         }
     }
 }

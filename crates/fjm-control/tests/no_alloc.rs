@@ -16,7 +16,12 @@ fn controller_steps_do_not_allocate() {
     let mut reference =
         ConsistentReference::new(trajectory(), nominal.rigid(), nominal.reduction(), nominal.stiffness(), nominal.link_damping());
     let (mut xd, mut xdd) = (vec![0.0; 8], vec![0.0; 8]);
-    let n_ref = allocations(|| reference.sample(0.4, &mut xd, &mut xdd));
+    reference.sample(0.3, &mut xd, &mut xdd);
+    let n_ref = allocations(|| {
+        for step in 0..10 {
+            reference.sample(0.4 + step as f64 * 1e-3, &mut xd, &mut xdd);
+        }
+    });
     assert_eq!(n_ref, 0, "reference sampling allocated");
     let x: Vec<f64> = xd.iter().map(|v| v + 0.01).collect();
     for name in ["rafsmc", "rafsmc_paper", "bl_smc", "pd", "composite"] {
@@ -34,6 +39,29 @@ fn controller_steps_do_not_allocate() {
         });
         assert_eq!(k, 0, "{name}: compute allocated {k} times");
     }
+}
+
+#[test]
+fn the_consistent_reference_does_not_allocate_with_mimic_joints() {
+    // A 9-body tree with prismatic joints and mimic followers: the reduced path of the
+    // Taylor-mode RNEA takes its full-coordinate buffers out of the workspace and back.
+    use fjm_control::{LinkTrajectory, Signal};
+    let m = fjm_dynamics::random::random_mimic_model(9, 3, fjm_dynamics::random::Topology::Tree, true);
+    let n = m.nv();
+    assert!(n < m.nb());
+    let traj = LinkTrajectory::Signals {
+        joints: (0..n).map(|k| Signal::Sine { amplitude: 0.4, omega: 1.0 + k as f64, phase: 0.0, offset: 0.0 }).collect(),
+    };
+    let mut reference = ConsistentReference::new(traj, &m, &vec![0.01; n], &vec![1e3; n], &vec![0.05; n]);
+    let (mut xd, mut xdd) = (vec![0.0; 4 * n], vec![0.0; 4 * n]);
+    reference.sample(0.0, &mut xd, &mut xdd);
+    let k = allocations(|| {
+        for step in 0..10 {
+            reference.sample(step as f64 * 1e-3, &mut xd, &mut xdd);
+        }
+    });
+    assert_eq!(k, 0, "reference sampling allocated {k} times");
+    assert!(xd.iter().chain(&xdd).all(|v| v.is_finite()));
 }
 
 #[test]

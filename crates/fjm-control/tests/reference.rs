@@ -88,3 +88,98 @@ fn explicit_reference_derivatives() {
     check_derivative_by_fd(&mut r, 1);
     assert!(ExplicitReference::new(vec![Signal::Constant { value: 0.0 }; 3]).is_err());
 }
+
+/// The consistent reference as it was computed before the f64 Taylor-mode RNEA: the RNEA on
+/// second-order dual numbers in t, then the same drive formulas.
+fn dual_number_reference(
+    traj: &LinkTrajectory,
+    rigid: &fjm_dynamics::Model<f64>,
+    r: &[f64],
+    ks: &[f64],
+    bl: &[f64],
+    t: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    use num_dual::Dual2_64;
+    let n = rigid.nv();
+    let model = rigid.cast::<Dual2_64>();
+    let mut ws = fjm_dynamics::Workspace::new(&model);
+    let d: Vec<[f64; 5]> = (0..n).map(|i| traj.eval_joint(i, t)).collect();
+    let q: Vec<_> = d.iter().map(|d| Dual2_64::new(d[0], d[1], d[2])).collect();
+    let qd: Vec<_> = d.iter().map(|d| Dual2_64::new(d[1], d[2], d[3])).collect();
+    let qdd: Vec<_> = d.iter().map(|d| Dual2_64::new(d[2], d[3], d[4])).collect();
+    let mut tau = vec![Dual2_64::new(0.0, 0.0, 0.0); n];
+    fjm_dynamics::rnea(&model, &mut ws, &q, &qd, &qdd, &mut tau);
+    let (mut x, mut xd) = (vec![0.0; 4 * n], vec![0.0; 4 * n]);
+    for i in 0..n {
+        let tau = tau[i] + qd[i] * bl[i];
+        let q = q[i];
+        x[i] = q.re;
+        x[n + i] = (q.re + tau.re / ks[i]) / r[i];
+        x[2 * n + i] = q.v1;
+        x[3 * n + i] = (q.v1 + tau.v1 / ks[i]) / r[i];
+        xd[i] = q.v1;
+        xd[n + i] = x[3 * n + i];
+        xd[2 * n + i] = q.v2;
+        xd[3 * n + i] = (q.v2 + tau.v2 / ks[i]) / r[i];
+    }
+    (x, xd)
+}
+
+fn check_against_dual_numbers(name: &str, traj: LinkTrajectory, rigid: &fjm_dynamics::Model<f64>, r: &[f64], ks: &[f64], bl: &[f64]) {
+    let n = rigid.nv();
+    let mut reference = ConsistentReference::new(traj.clone(), rigid, r, ks, bl);
+    for &t in &[0.0, 0.31, 1.7, 2.6, 4.2, 9.0] {
+        let (x, xd) = sample(&mut reference, t, n);
+        let (x0, xd0) = dual_number_reference(&traj, rigid, r, ks, bl, t);
+        // Relative to the largest entry of each block ([q, θm, q̇, θ̇m] of x_des and ẋ_des).
+        for (what, got, want) in [("x_des", &x, &x0), ("xdot_des", &xd, &xd0)] {
+            for block in 0..4 {
+                let (g, w) = (&got[block * n..(block + 1) * n], &want[block * n..(block + 1) * n]);
+                let scale = w.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
+                for k in 0..n {
+                    assert!(
+                        (g[k] - w[k]).abs() <= 1e-12 * scale,
+                        "{name} t = {t}: {what}[{}] = {} vs dual numbers {}",
+                        block * n + k,
+                        g[k],
+                        w[k]
+                    );
+                }
+            }
+        }
+        for i in 0..n {
+            let tq = reference.torque(i);
+            assert!(tq.iter().all(|v| v.is_finite()));
+        }
+    }
+}
+
+#[test]
+fn consistent_reference_equals_the_dual_number_rnea() {
+    let nominal = FjmModel::new(planar2(1.0), drives(1.0, 1.0)).unwrap();
+    check_against_dual_numbers("planar2", trajectory(), nominal.rigid(), nominal.reduction(), nominal.stiffness(), nominal.link_damping());
+    use fjm_dynamics::random::{random_mimic_model, random_model, Topology};
+    let sines = |n: usize| LinkTrajectory::Signals {
+        joints: (0..n)
+            .map(|k| Signal::Sine { amplitude: 0.3 + 0.1 * k as f64, omega: 0.9 + 0.4 * k as f64, phase: 0.3 * k as f64, offset: 0.1 })
+            .collect(),
+    };
+    let jerk = |n: usize| LinkTrajectory::MinimumJerk {
+        waypoints: vec![
+            Waypoint { t: 0.0, q: vec![0.0; n] },
+            Waypoint { t: 2.0, q: (0..n).map(|k| 0.5 - 0.2 * k as f64).collect() },
+            Waypoint { t: 5.0, q: (0..n).map(|k| -0.3 + 0.1 * k as f64).collect() },
+        ],
+    };
+    for (name, m) in [
+        ("chain7", random_model(7, 11, Topology::Chain, false)),
+        ("tree9 with prismatic", random_model(9, 12, Topology::Tree, true)),
+        ("mimic tree10", random_mimic_model(10, 13, Topology::Tree, true)),
+    ] {
+        let n = m.nv();
+        let (r, ks, bl): (Vec<f64>, Vec<f64>, Vec<f64>) =
+            ((0..n).map(|k| 0.01 + 0.002 * k as f64).collect(), (0..n).map(|k| 800.0 + 100.0 * k as f64).collect(), vec![0.07; n]);
+        check_against_dual_numbers(&format!("{name}, sines"), sines(n), &m, &r, &ks, &bl);
+        check_against_dual_numbers(&format!("{name}, minimum jerk"), jerk(n), &m, &r, &ks, &bl);
+    }
+}

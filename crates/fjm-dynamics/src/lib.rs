@@ -50,7 +50,8 @@ mod trig;
 pub mod workspace;
 
 pub use algorithms::{
-    aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea, rnea_time_derivatives, TaylorWorkspace,
+    aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea, rnea_time_derivatives,
+    TaylorWorkspace,
 };
 pub use drive_hint::DriveHint;
 pub use error::ModelError;

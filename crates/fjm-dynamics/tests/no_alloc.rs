@@ -6,7 +6,9 @@
 //! measurement).
 
 use fjm_dynamics::random::{random_model, random_state, SplitMix64, Topology};
-use fjm_dynamics::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, Model, Workspace};
+use fjm_dynamics::{
+    aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, rnea_time_derivatives, Model, TaylorWorkspace, Workspace,
+};
 use fjm_testkit::alloc::allocations;
 use nalgebra::DMatrix;
 
@@ -24,11 +26,14 @@ struct Bufs<'m> {
     d: DMatrix<f64>,
     c: DMatrix<f64>,
     e: f64,
+    tws: TaylorWorkspace,
+    jets: Vec<[f64; 5]>,
+    taus: Vec<[f64; 3]>,
 }
 
 type Call = (&'static str, fn(&mut Bufs));
 
-const CALLS: [Call; 8] = [
+const CALLS: [Call; 9] = [
     ("rnea", |b| fjm_dynamics::rnea(b.m, &mut b.ws, &b.q, &b.qd, &b.qdd, &mut b.tau)),
     ("crba", |b| crba(b.m, &mut b.ws, &b.q, &mut b.d)),
     ("aba", |b| aba(b.m, &mut b.ws, &b.q, &b.qd, &b.qdd, &mut b.out)),
@@ -37,6 +42,7 @@ const CALLS: [Call; 8] = [
     ("bias", |b| bias(b.m, &mut b.ws, &b.q, &b.qd, &mut b.out)),
     ("kinetic_energy", |b| b.e += kinetic_energy(b.m, &mut b.ws, &b.q, &b.qd)),
     ("forward_kinematics", |b| forward_kinematics(b.m, &mut b.ws, &b.q)),
+    ("rnea_time_derivatives", |b| rnea_time_derivatives(b.m, &mut b.tws, &b.jets, &mut b.taus)),
 ];
 
 fn check_model(name: &str, m: &Model<f64>) {
@@ -54,6 +60,9 @@ fn check_model(name: &str, m: &Model<f64>) {
         d: DMatrix::zeros(n, n),
         c: DMatrix::zeros(n, n),
         e: 0.0,
+        tws: TaylorWorkspace::new(m),
+        jets: (0..n).map(|k| [0.1 * k as f64, 0.5, -1.0, 2.0, -3.0]).collect(),
+        taus: vec![[0.0; 3]; n],
     };
     // Warm-up: anything lazily initialised on first use happens here, outside the count.
     for (_, f) in CALLS {
@@ -67,7 +76,7 @@ fn check_model(name: &str, m: &Model<f64>) {
         });
         assert_eq!(k, 0, "{name}: `{call}` allocated {k} times in 3 calls");
     }
-    assert!(b.e.is_finite() && b.tau.iter().chain(&b.out).all(|x| x.is_finite()));
+    assert!(b.e.is_finite() && b.tau.iter().chain(&b.out).chain(b.taus.iter().flatten()).all(|x| x.is_finite()));
     assert!(b.d.iter().chain(b.c.iter()).all(|x| x.is_finite()));
 }
 

@@ -122,7 +122,11 @@ fn derivatives_match_finite_differences_along_a_trajectory() {
         for &t in &[0.0, 0.37, 1.9] {
             let mut tau = vec![[0.0; 3]; n];
             rnea_time_derivatives(m, &mut tws, &trajectory(n, t), &mut tau);
-            let (tp, t0, tm) = (plain_tau(m, &mut ws, &trajectory(n, t + h)), plain_tau(m, &mut ws, &trajectory(n, t)), plain_tau(m, &mut ws, &trajectory(n, t - h)));
+            let (tp, t0, tm) = (
+                plain_tau(m, &mut ws, &trajectory(n, t + h)),
+                plain_tau(m, &mut ws, &trajectory(n, t)),
+                plain_tau(m, &mut ws, &trajectory(n, t - h)),
+            );
             let scale1 = tau.iter().fold(1.0f64, |s, x| s.max(x[1].abs()));
             let scale2 = tau.iter().fold(1.0f64, |s, x| s.max(x[2].abs()));
             for k in 0..n {
