@@ -4,6 +4,8 @@
 //! (`T: RealField + Copy`; `f64` is the fast path, dual numbers give exact derivatives):
 //!
 //! - [`rnea`]: inverse dynamics `τ = D(q) q̈ + C(q, q̇) q̇ + g(q)`
+//! - [`rnea_time_derivatives`]: `τ`, `τ̇`, `τ̈` along a trajectory from `q … q⁗`, one f64 pass
+//!   (second-order Taylor mode; equal to [`rnea`] on second-order dual numbers to rounding)
 //! - [`crba`]: the joint-space mass matrix `D(q)`
 //! - [`aba`]: forward dynamics `q̈ = D(q)⁻¹ (τ − C q̇ − g)` in O(n)
 //! - [`coriolis_matrix`]: `C(q, q̇)` with `Ḋ − 2C` skew-symmetric

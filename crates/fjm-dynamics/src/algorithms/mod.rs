@@ -20,7 +20,8 @@
 //! | `a_grav` | −a_g | base acceleration that models gravity | 6, base |
 //!
 //! Equations: `τ = D(q) q̈ + C(q, q̇) q̇ + g(q)` (RNEA), `D(q)` (CRBA),
-//! `q̈ = D⁻¹(τ − C q̇ − g)` (ABA), `C(q, q̇)` with `Ḋ = C + Cᵀ` (Echeandia & Wensing 2021).
+//! `q̈ = D⁻¹(τ − C q̇ − g)` (ABA), `C(q, q̇)` with `Ḋ = C + Cᵀ` (Echeandia & Wensing 2021),
+//! `τ, τ̇, τ̈` along a trajectory (`rnea_taylor.rs`, its own [`TaylorWorkspace`]).
 //!
 //! Each public function is the tree algorithm of its file when the model has no mimic joints
 //! (nv = nb, one branch more); with mimic joints it expands `q = G q_r + b`, runs the tree
