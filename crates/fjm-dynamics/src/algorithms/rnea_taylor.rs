@@ -29,7 +29,7 @@ use nalgebra::Vector3;
 
 use super::{base_acceleration, check_len};
 use crate::model::{Axis, Joint, Model};
-use crate::spatial::{Force, Motion, Transform};
+use crate::spatial::{Force, Motion, RigidInertia, Transform};
 
 /// Buffers of [`rnea_time_derivatives`], sized once for a model; nothing allocates after.
 #[derive(Clone, Debug)]
@@ -119,42 +119,278 @@ pub fn rnea_time_derivatives(model: &Model<f64>, ws: &mut TaylorWorkspace, q: &[
     ws.tau_full = tau_full;
 }
 
-/// `a × u` for a joint axis (a component shuffle for the coordinate axes).
-#[inline(always)]
-fn axis_cross(a: &Axis<f64>, u: &Vector3<f64>) -> Vector3<f64> {
-    match a {
-        Axis::X => Vector3::new(0.0, -u.z, u.y),
-        Axis::Y => Vector3::new(u.z, 0.0, -u.x),
-        Axis::Z => Vector3::new(-u.y, u.x, 0.0),
-        Axis::General(a) => a.cross(u),
+/// A joint axis: the coordinate axes as types (their products are component shuffles, and the
+/// zero components are never added), any other unit vector at run time.
+trait AxisKernel: Copy {
+    /// `a × u`.
+    fn cross(self, u: &Vector3<f64>) -> Vector3<f64>;
+    /// `acc += s (a × u)`.
+    fn add_cross(self, acc: &mut Vector3<f64>, u: &Vector3<f64>, s: f64);
+    /// `acc += s a`.
+    fn add_scaled(self, acc: &mut Vector3<f64>, s: f64);
+    /// `aᵀ u`.
+    fn dot(self, u: &Vector3<f64>) -> f64;
+}
+
+#[derive(Clone, Copy)]
+struct AxisX;
+#[derive(Clone, Copy)]
+struct AxisY;
+#[derive(Clone, Copy)]
+struct AxisZ;
+#[derive(Clone, Copy)]
+struct AxisGeneral(Vector3<f64>);
+
+impl AxisKernel for AxisX {
+    #[inline(always)]
+    fn cross(self, u: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(0.0, -u.z, u.y)
+    }
+    #[inline(always)]
+    fn add_cross(self, acc: &mut Vector3<f64>, u: &Vector3<f64>, s: f64) {
+        acc.y -= u.z * s;
+        acc.z += u.y * s;
+    }
+    #[inline(always)]
+    fn add_scaled(self, acc: &mut Vector3<f64>, s: f64) {
+        acc.x += s;
+    }
+    #[inline(always)]
+    fn dot(self, u: &Vector3<f64>) -> f64 {
+        u.x
     }
 }
 
-/// `S ×ₘ m`: `[a × ω; a × v]` (revolute) or `[0; a × ω]` (prismatic).
-#[inline(always)]
-fn s_cross_motion(j: &Joint<f64>, m: &Motion<f64>) -> Motion<f64> {
-    match j {
-        Joint::Revolute(a) => Motion { w: axis_cross(a, &m.w), v: axis_cross(a, &m.v) },
-        Joint::Prismatic(a) => Motion { w: Vector3::zeros(), v: axis_cross(a, &m.w) },
+impl AxisKernel for AxisY {
+    #[inline(always)]
+    fn cross(self, u: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(u.z, 0.0, -u.x)
+    }
+    #[inline(always)]
+    fn add_cross(self, acc: &mut Vector3<f64>, u: &Vector3<f64>, s: f64) {
+        acc.x += u.z * s;
+        acc.z -= u.x * s;
+    }
+    #[inline(always)]
+    fn add_scaled(self, acc: &mut Vector3<f64>, s: f64) {
+        acc.y += s;
+    }
+    #[inline(always)]
+    fn dot(self, u: &Vector3<f64>) -> f64 {
+        u.y
     }
 }
 
-/// `S ×* f`: `[a × n; a × f]` (revolute) or `[a × f; 0]` (prismatic).
-#[inline(always)]
-fn s_cross_force(j: &Joint<f64>, f: &Force<f64>) -> Force<f64> {
-    match j {
-        Joint::Revolute(a) => Force { n: axis_cross(a, &f.n), f: axis_cross(a, &f.f) },
-        Joint::Prismatic(a) => Force { n: axis_cross(a, &f.f), f: Vector3::zeros() },
+impl AxisKernel for AxisZ {
+    #[inline(always)]
+    fn cross(self, u: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(-u.y, u.x, 0.0)
     }
+    #[inline(always)]
+    fn add_cross(self, acc: &mut Vector3<f64>, u: &Vector3<f64>, s: f64) {
+        acc.x -= u.y * s;
+        acc.y += u.x * s;
+    }
+    #[inline(always)]
+    fn add_scaled(self, acc: &mut Vector3<f64>, s: f64) {
+        acc.z += s;
+    }
+    #[inline(always)]
+    fn dot(self, u: &Vector3<f64>) -> f64 {
+        u.z
+    }
+}
+
+impl AxisKernel for AxisGeneral {
+    #[inline(always)]
+    fn cross(self, u: &Vector3<f64>) -> Vector3<f64> {
+        self.0.cross(u)
+    }
+    #[inline(always)]
+    fn add_cross(self, acc: &mut Vector3<f64>, u: &Vector3<f64>, s: f64) {
+        *acc += self.0.cross(u) * s;
+    }
+    #[inline(always)]
+    fn add_scaled(self, acc: &mut Vector3<f64>, s: f64) {
+        *acc += self.0 * s;
+    }
+    #[inline(always)]
+    fn dot(self, u: &Vector3<f64>) -> f64 {
+        self.0.dot(u)
+    }
+}
+
+/// The `S_i` operations of one joint kind and axis.
+trait JointKernel: Copy {
+    /// `m += S x`.
+    fn add_s(self, m: &mut Motion<f64>, x: f64);
+    /// `acc += x (S ×ₘ m)` (and `m ×ₘ S x = −x (S ×ₘ m)`).
+    fn add_s_cross_motion(self, acc: &mut Motion<f64>, m: &Motion<f64>, x: f64);
+    /// `acc += x (S ×* f)`.
+    fn add_s_cross_force(self, acc: &mut Force<f64>, f: &Force<f64>, x: f64);
+    /// `Sᵀ f`.
+    fn s_dot(self, f: &Force<f64>) -> f64;
+}
+
+/// `S = [a; 0]`.
+#[derive(Clone, Copy)]
+struct Revolute<A>(A);
+/// `S = [0; a]`.
+#[derive(Clone, Copy)]
+struct Prismatic<A>(A);
+
+impl<A: AxisKernel> JointKernel for Revolute<A> {
+    #[inline(always)]
+    fn add_s(self, m: &mut Motion<f64>, x: f64) {
+        self.0.add_scaled(&mut m.w, x);
+    }
+    #[inline(always)]
+    fn add_s_cross_motion(self, acc: &mut Motion<f64>, m: &Motion<f64>, x: f64) {
+        // [a; 0] ×ₘ [ω; v] = [a × ω; a × v]
+        self.0.add_cross(&mut acc.w, &m.w, x);
+        self.0.add_cross(&mut acc.v, &m.v, x);
+    }
+    #[inline(always)]
+    fn add_s_cross_force(self, acc: &mut Force<f64>, f: &Force<f64>, x: f64) {
+        // [a; 0] ×* [n; f] = [a × n; a × f]
+        self.0.add_cross(&mut acc.n, &f.n, x);
+        self.0.add_cross(&mut acc.f, &f.f, x);
+    }
+    #[inline(always)]
+    fn s_dot(self, f: &Force<f64>) -> f64 {
+        self.0.dot(&f.n)
+    }
+}
+
+impl<A: AxisKernel> JointKernel for Prismatic<A> {
+    #[inline(always)]
+    fn add_s(self, m: &mut Motion<f64>, x: f64) {
+        self.0.add_scaled(&mut m.v, x);
+    }
+    #[inline(always)]
+    fn add_s_cross_motion(self, acc: &mut Motion<f64>, m: &Motion<f64>, x: f64) {
+        // [0; a] ×ₘ [ω; v] = [0; a × ω]
+        self.0.add_cross(&mut acc.v, &m.w, x);
+    }
+    #[inline(always)]
+    fn add_s_cross_force(self, acc: &mut Force<f64>, f: &Force<f64>, x: f64) {
+        // [0; a] ×* [n; f] = [a × f; 0]
+        self.0.add_cross(&mut acc.n, &f.f, x);
+    }
+    #[inline(always)]
+    fn s_dot(self, f: &Force<f64>) -> f64 {
+        self.0.dot(&f.f)
+    }
+}
+
+/// Runs `$body` with `$k` bound to the kernel of `$joint` (one instantiation per joint kind
+/// and axis: the branch is taken once per body, not once per operation).
+macro_rules! with_kernel {
+    ($joint:expr, $k:ident => $body:expr) => {
+        match $joint {
+            Joint::Revolute(Axis::X) => {
+                let $k = Revolute(AxisX);
+                $body
+            }
+            Joint::Revolute(Axis::Y) => {
+                let $k = Revolute(AxisY);
+                $body
+            }
+            Joint::Revolute(Axis::Z) => {
+                let $k = Revolute(AxisZ);
+                $body
+            }
+            Joint::Revolute(Axis::General(a)) => {
+                let $k = Revolute(AxisGeneral(*a));
+                $body
+            }
+            Joint::Prismatic(Axis::X) => {
+                let $k = Prismatic(AxisX);
+                $body
+            }
+            Joint::Prismatic(Axis::Y) => {
+                let $k = Prismatic(AxisY);
+                $body
+            }
+            Joint::Prismatic(Axis::Z) => {
+                let $k = Prismatic(AxisZ);
+                $body
+            }
+            Joint::Prismatic(Axis::General(a)) => {
+                let $k = Prismatic(AxisGeneral(*a));
+                $body
+            }
+        }
+    };
 }
 
 /// `X y` and its two time derivatives from `u = [X y, X ẏ, X ÿ]`, with `Ẋ = −(S q̇) × X`.
 #[inline(always)]
-fn transported(j: &Joint<f64>, qd: f64, qdd: f64, u: [Motion<f64>; 3]) -> [Motion<f64>; 3] {
-    let e = s_cross_motion(j, &u[0]);
-    let y1 = u[1] - e.scale(qd);
-    let y2 = u[2] - s_cross_motion(j, &(u[1] + y1)).scale(qd) - e.scale(qdd);
+fn transported<K: JointKernel>(k: K, qd: f64, qdd: f64, u: [Motion<f64>; 3]) -> [Motion<f64>; 3] {
+    let mut y1 = u[1];
+    k.add_s_cross_motion(&mut y1, &u[0], -qd);
+    let mut y2 = u[2];
+    k.add_s_cross_motion(&mut y2, &(u[1] + y1), -qd);
+    k.add_s_cross_motion(&mut y2, &u[0], -qdd);
     [u[0], y1, y2]
+}
+
+/// One body of the forward pass: `v, a, f` and their derivatives from the parent's (`None`:
+/// the base, at rest, with the constant `−a_g`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn forward_body<K: JointKernel>(
+    k: K,
+    x: &Transform<f64>,
+    d: &[f64; 5],
+    parent: Option<(&[Motion<f64>; 3], &[Motion<f64>; 3])>,
+    a_grav: &Motion<f64>,
+    inertia: &RigidInertia<f64>,
+) -> ([Motion<f64>; 3], [Motion<f64>; 3], [Force<f64>; 3]) {
+    let (qd, qdd, q3, q4) = (d[1], d[2], d[3], d[4]);
+    let zero = Motion::zero();
+    let (mut v, mut a) = match parent {
+        None => ([zero; 3], transported(k, qd, qdd, [x.apply_motion(a_grav), zero, zero])),
+        Some((vp, ap)) => (
+            transported(k, qd, qdd, [x.apply_motion(&vp[0]), x.apply_motion(&vp[1]), x.apply_motion(&vp[2])]),
+            transported(k, qd, qdd, [x.apply_motion(&ap[0]), x.apply_motion(&ap[1]), x.apply_motion(&ap[2])]),
+        ),
+    };
+    // v⁽ᵏ⁾ += S q⁽ᵏ⁺¹⁾
+    k.add_s(&mut v[0], qd);
+    k.add_s(&mut v[1], qdd);
+    k.add_s(&mut v[2], q3);
+    // a = X a_λ + S q̈ + v ×ₘ S q̇, differentiated twice (v ×ₘ S x = −x S ×ₘ v).
+    k.add_s(&mut a[0], qdd);
+    k.add_s(&mut a[1], q3);
+    k.add_s(&mut a[2], q4);
+    k.add_s_cross_motion(&mut a[0], &v[0], -qd);
+    k.add_s_cross_motion(&mut a[1], &v[1], -qd);
+    k.add_s_cross_motion(&mut a[1], &v[0], -qdd);
+    k.add_s_cross_motion(&mut a[2], &v[2], -qd);
+    k.add_s_cross_motion(&mut a[2], &v[1], -2.0 * qdd);
+    k.add_s_cross_motion(&mut a[2], &v[0], -q3);
+    // f = I a + v ×* I v
+    let (h0, h1, h2) = (inertia.mul_motion(&v[0]), inertia.mul_motion(&v[1]), inertia.mul_motion(&v[2]));
+    let f0 = inertia.mul_motion(&a[0]) + v[0].cross_force(&h0);
+    let f1 = inertia.mul_motion(&a[1]) + v[1].cross_force(&h0) + v[0].cross_force(&h1);
+    let f2 = inertia.mul_motion(&a[2]) + v[2].cross_force(&h0) + v[1].cross_force(&h1).scale(2.0) + v[0].cross_force(&h2);
+    (v, a, [f0, f1, f2])
+}
+
+/// One body of the backward pass: `τ⁽ᵏ⁾ = Sᵀ f⁽ᵏ⁾` and the force derivatives in the parent's
+/// coordinates, `(Xᵀ f)⁽ᵏ⁾ = Xᵀ z⁽ᵏ⁾`.
+#[inline(always)]
+fn backward_body<K: JointKernel>(k: K, x: &Transform<f64>, d: &[f64; 5], f: &[Force<f64>; 3]) -> ([f64; 3], [Force<f64>; 3]) {
+    let (qd, qdd) = (d[1], d[2]);
+    let tau = [k.s_dot(&f[0]), k.s_dot(&f[1]), k.s_dot(&f[2])];
+    // d/dt (Xᵀ f) = Xᵀ (ḟ + S q̇ ×* f)
+    let mut z1 = f[1];
+    k.add_s_cross_force(&mut z1, &f[0], qd);
+    let mut z2 = f[2];
+    k.add_s_cross_force(&mut z2, &(f[1] + z1), qd);
+    k.add_s_cross_force(&mut z2, &f[0], qdd);
+    (tau, [x.tr_apply_force(&f[0]), x.tr_apply_force(&z1), x.tr_apply_force(&z2)])
 }
 
 fn rnea_taylor_tree(model: &Model<f64>, ws: &mut TaylorWorkspace, q: &[[f64; 5]], tau: &mut [[f64; 3]]) {
@@ -168,49 +404,24 @@ fn rnea_taylor_tree(model: &Model<f64>, ws: &mut TaylorWorkspace, q: &[[f64; 5]]
     for i in 0..nb {
         xup[i] = joint[i].jcalc(&x_tree[i], q[i][0]);
     }
-    let zero = Motion::zero();
     for i in 0..nb {
-        let (j, x, d) = (&joint[i], &xup[i], &q[i]);
-        let (qd, qdd, q3) = (d[1], d[2], d[3]);
-        let (vi, ai) = match parent[i] {
-            // The base is at rest; −a_g is constant.
-            None => ([j.s_scale(qd), j.s_scale(qdd), j.s_scale(q3)], transported(j, qd, qdd, [x.apply_motion(&a_grav), zero, zero])),
-            Some(p) => {
-                assert!(p < i);
-                let (vp, ap) = (&v[p], &a[p]);
-                let uv = transported(j, qd, qdd, [x.apply_motion(&vp[0]), x.apply_motion(&vp[1]), x.apply_motion(&vp[2])]);
-                let ua = transported(j, qd, qdd, [x.apply_motion(&ap[0]), x.apply_motion(&ap[1]), x.apply_motion(&ap[2])]);
-                ([uv[0] + j.s_scale(qd), uv[1] + j.s_scale(qdd), uv[2] + j.s_scale(q3)], ua)
-            }
-        };
-        // a = X a_λ + S q̈ + v ×ₘ S q̇, differentiated twice (cross_s(m, x) = m ×ₘ S x).
-        let a0 = ai[0] + j.s_scale(qdd) + j.cross_s(&vi[0], qd);
-        let a1 = ai[1] + j.s_scale(q3) + j.cross_s(&vi[1], qd) + j.cross_s(&vi[0], qdd);
-        let a2 = ai[2] + j.s_scale(d[4]) + j.cross_s(&vi[2], qd) + j.cross_s(&vi[1], 2.0 * qdd) + j.cross_s(&vi[0], q3);
-        let ii = &inertia[i];
-        let (h0, h1, h2) = (ii.mul_motion(&vi[0]), ii.mul_motion(&vi[1]), ii.mul_motion(&vi[2]));
-        let f0 = ii.mul_motion(&a0) + vi[0].cross_force(&h0);
-        let f1 = ii.mul_motion(&a1) + vi[1].cross_force(&h0) + vi[0].cross_force(&h1);
-        let f2 = ii.mul_motion(&a2) + vi[2].cross_force(&h0) + vi[1].cross_force(&h1).scale(2.0) + vi[0].cross_force(&h2);
+        let parent = parent[i].map(|p| {
+            assert!(p < i);
+            (&v[p], &a[p])
+        });
+        let (vi, ai, fi) = with_kernel!(&joint[i], k => forward_body(k, &xup[i], &q[i], parent, &a_grav, &inertia[i]));
         v[i] = vi;
-        a[i] = [a0, a1, a2];
-        f[i] = [f0, f1, f2];
+        a[i] = ai;
+        f[i] = fi;
     }
     for i in (0..nb).rev() {
-        let (j, fi) = (&joint[i], f[i]);
-        tau[i] = [j.s_dot(&fi[0]), j.s_dot(&fi[1]), j.s_dot(&fi[2])];
+        let (ti, fp) = with_kernel!(&joint[i], k => backward_body(k, &xup[i], &q[i], &f[i]));
+        tau[i] = ti;
         if let Some(p) = parent[i] {
             assert!(p < i);
-            let (qd, qdd) = (q[i][1], q[i][2]);
-            // d/dt (Xᵀ f) = Xᵀ (ḟ + S q̇ ×* f)
-            let e = s_cross_force(j, &fi[0]);
-            let z1 = fi[1] + e.scale(qd);
-            let z2 = fi[2] + s_cross_force(j, &(fi[1] + z1)).scale(qd) + e.scale(qdd);
-            let x = &xup[i];
-            let fp = &mut f[p];
-            fp[0] += x.tr_apply_force(&fi[0]);
-            fp[1] += x.tr_apply_force(&z1);
-            fp[2] += x.tr_apply_force(&z2);
+            for k in 0..3 {
+                f[p][k] += fp[k];
+            }
         }
     }
 }
