@@ -24,12 +24,24 @@
 //!
 //! Revolute and prismatic joints, any tree, and mimic joints (the map `q = G q_r + b` is
 //! linear with constant `G`, so each derivative expands and projects like a velocity).
+//!
+//! The `S_i` operations are specialised once per body for the joint kind and axis (coordinate
+//! axes are component shuffles; nothing adds a zero component). Cost on the 7-DOF Panda:
+//! ≈ 15 000 instructions, 3.3× one f64 RNEA and half the dual-number RNEA (benches/RESULTS.md).
+//! A structure-of-arrays layout (the three orders of each component side by side) was measured
+//! too: 13 % more instructions on the generic x86-64 target (SSE2: the products of different
+//! orders do not vectorise and the register copies grow), so the per-order layout stays.
 
 use nalgebra::Vector3;
 
 use super::{base_acceleration, check_len};
 use crate::model::{Axis, Joint, Model};
 use crate::spatial::{Force, Motion, RigidInertia, Transform};
+
+/// A motion vector and its first two time derivatives.
+type MotionJet = [Motion<f64>; 3];
+/// A force vector and its first two time derivatives.
+type ForceJet = [Force<f64>; 3];
 
 /// Buffers of [`rnea_time_derivatives`], sized once for a model; nothing allocates after.
 #[derive(Clone, Debug)]
@@ -122,14 +134,10 @@ pub fn rnea_time_derivatives(model: &Model<f64>, ws: &mut TaylorWorkspace, q: &[
 /// A joint axis: the coordinate axes as types (their products are component shuffles, and the
 /// zero components are never added), any other unit vector at run time.
 trait AxisKernel: Copy {
-    /// `a × u`.
-    fn cross(self, u: &Vector3<f64>) -> Vector3<f64>;
     /// `acc += s (a × u)`.
     fn add_cross(self, acc: &mut Vector3<f64>, u: &Vector3<f64>, s: f64);
     /// `acc += s a`.
     fn add_scaled(self, acc: &mut Vector3<f64>, s: f64);
-    /// `aᵀ u`.
-    fn dot(self, u: &Vector3<f64>) -> f64;
 }
 
 #[derive(Clone, Copy)]
@@ -143,10 +151,6 @@ struct AxisGeneral(Vector3<f64>);
 
 impl AxisKernel for AxisX {
     #[inline(always)]
-    fn cross(self, u: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(0.0, -u.z, u.y)
-    }
-    #[inline(always)]
     fn add_cross(self, acc: &mut Vector3<f64>, u: &Vector3<f64>, s: f64) {
         acc.y -= u.z * s;
         acc.z += u.y * s;
@@ -155,17 +159,9 @@ impl AxisKernel for AxisX {
     fn add_scaled(self, acc: &mut Vector3<f64>, s: f64) {
         acc.x += s;
     }
-    #[inline(always)]
-    fn dot(self, u: &Vector3<f64>) -> f64 {
-        u.x
-    }
 }
 
 impl AxisKernel for AxisY {
-    #[inline(always)]
-    fn cross(self, u: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(u.z, 0.0, -u.x)
-    }
     #[inline(always)]
     fn add_cross(self, acc: &mut Vector3<f64>, u: &Vector3<f64>, s: f64) {
         acc.x += u.z * s;
@@ -175,17 +171,9 @@ impl AxisKernel for AxisY {
     fn add_scaled(self, acc: &mut Vector3<f64>, s: f64) {
         acc.y += s;
     }
-    #[inline(always)]
-    fn dot(self, u: &Vector3<f64>) -> f64 {
-        u.y
-    }
 }
 
 impl AxisKernel for AxisZ {
-    #[inline(always)]
-    fn cross(self, u: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(-u.y, u.x, 0.0)
-    }
     #[inline(always)]
     fn add_cross(self, acc: &mut Vector3<f64>, u: &Vector3<f64>, s: f64) {
         acc.x -= u.y * s;
@@ -195,17 +183,9 @@ impl AxisKernel for AxisZ {
     fn add_scaled(self, acc: &mut Vector3<f64>, s: f64) {
         acc.z += s;
     }
-    #[inline(always)]
-    fn dot(self, u: &Vector3<f64>) -> f64 {
-        u.z
-    }
 }
 
 impl AxisKernel for AxisGeneral {
-    #[inline(always)]
-    fn cross(self, u: &Vector3<f64>) -> Vector3<f64> {
-        self.0.cross(u)
-    }
     #[inline(always)]
     fn add_cross(self, acc: &mut Vector3<f64>, u: &Vector3<f64>, s: f64) {
         *acc += self.0.cross(u) * s;
@@ -213,10 +193,6 @@ impl AxisKernel for AxisGeneral {
     #[inline(always)]
     fn add_scaled(self, acc: &mut Vector3<f64>, s: f64) {
         *acc += self.0 * s;
-    }
-    #[inline(always)]
-    fn dot(self, u: &Vector3<f64>) -> f64 {
-        self.0.dot(u)
     }
 }
 
@@ -228,8 +204,6 @@ trait JointKernel: Copy {
     fn add_s_cross_motion(self, acc: &mut Motion<f64>, m: &Motion<f64>, x: f64);
     /// `acc += x (S ×* f)`.
     fn add_s_cross_force(self, acc: &mut Force<f64>, f: &Force<f64>, x: f64);
-    /// `Sᵀ f`.
-    fn s_dot(self, f: &Force<f64>) -> f64;
 }
 
 /// `S = [a; 0]`.
@@ -256,10 +230,6 @@ impl<A: AxisKernel> JointKernel for Revolute<A> {
         self.0.add_cross(&mut acc.n, &f.n, x);
         self.0.add_cross(&mut acc.f, &f.f, x);
     }
-    #[inline(always)]
-    fn s_dot(self, f: &Force<f64>) -> f64 {
-        self.0.dot(&f.n)
-    }
 }
 
 impl<A: AxisKernel> JointKernel for Prismatic<A> {
@@ -276,10 +246,6 @@ impl<A: AxisKernel> JointKernel for Prismatic<A> {
     fn add_s_cross_force(self, acc: &mut Force<f64>, f: &Force<f64>, x: f64) {
         // [0; a] ×* [n; f] = [a × f; 0]
         self.0.add_cross(&mut acc.n, &f.f, x);
-    }
-    #[inline(always)]
-    fn s_dot(self, f: &Force<f64>) -> f64 {
-        self.0.dot(&f.f)
     }
 }
 
@@ -343,10 +309,10 @@ fn forward_body<K: JointKernel>(
     k: K,
     x: &Transform<f64>,
     d: &[f64; 5],
-    parent: Option<(&[Motion<f64>; 3], &[Motion<f64>; 3])>,
+    parent: Option<(&MotionJet, &MotionJet)>,
     a_grav: &Motion<f64>,
     inertia: &RigidInertia<f64>,
-) -> ([Motion<f64>; 3], [Motion<f64>; 3], [Force<f64>; 3]) {
+) -> (MotionJet, MotionJet, ForceJet) {
     let (qd, qdd, q3, q4) = (d[1], d[2], d[3], d[4]);
     let zero = Motion::zero();
     let (mut v, mut a) = match parent {
@@ -378,19 +344,18 @@ fn forward_body<K: JointKernel>(
     (v, a, [f0, f1, f2])
 }
 
-/// One body of the backward pass: `τ⁽ᵏ⁾ = Sᵀ f⁽ᵏ⁾` and the force derivatives in the parent's
-/// coordinates, `(Xᵀ f)⁽ᵏ⁾ = Xᵀ z⁽ᵏ⁾`.
+/// One body of the backward pass: its force and derivatives in the parent's coordinates,
+/// `(Xᵀ f)⁽ᵏ⁾ = Xᵀ z⁽ᵏ⁾`.
 #[inline(always)]
-fn backward_body<K: JointKernel>(k: K, x: &Transform<f64>, d: &[f64; 5], f: &[Force<f64>; 3]) -> ([f64; 3], [Force<f64>; 3]) {
+fn to_parent<K: JointKernel>(k: K, x: &Transform<f64>, d: &[f64; 5], f: &[Force<f64>; 3]) -> [Force<f64>; 3] {
     let (qd, qdd) = (d[1], d[2]);
-    let tau = [k.s_dot(&f[0]), k.s_dot(&f[1]), k.s_dot(&f[2])];
     // d/dt (Xᵀ f) = Xᵀ (ḟ + S q̇ ×* f)
     let mut z1 = f[1];
     k.add_s_cross_force(&mut z1, &f[0], qd);
     let mut z2 = f[2];
     k.add_s_cross_force(&mut z2, &(f[1] + z1), qd);
     k.add_s_cross_force(&mut z2, &f[0], qdd);
-    (tau, [x.tr_apply_force(&f[0]), x.tr_apply_force(&z1), x.tr_apply_force(&z2)])
+    [x.tr_apply_force(&f[0]), x.tr_apply_force(&z1), x.tr_apply_force(&z2)]
 }
 
 fn rnea_taylor_tree(model: &Model<f64>, ws: &mut TaylorWorkspace, q: &[[f64; 5]], tau: &mut [[f64; 3]]) {
@@ -415,10 +380,12 @@ fn rnea_taylor_tree(model: &Model<f64>, ws: &mut TaylorWorkspace, q: &[[f64; 5]]
         f[i] = fi;
     }
     for i in (0..nb).rev() {
-        let (ti, fp) = with_kernel!(&joint[i], k => backward_body(k, &xup[i], &q[i], &f[i]));
-        tau[i] = ti;
+        let (j, fi) = (&joint[i], f[i]);
+        // τ⁽ᵏ⁾ = Sᵀ f⁽ᵏ⁾
+        tau[i] = [j.s_dot(&fi[0]), j.s_dot(&fi[1]), j.s_dot(&fi[2])];
         if let Some(p) = parent[i] {
             assert!(p < i);
+            let fp = with_kernel!(j, k => to_parent(k, &xup[i], &q[i], &fi));
             for k in 0..3 {
                 f[p][k] += fp[k];
             }
