@@ -1,25 +1,28 @@
 //! Time derivatives of inverse dynamics along a joint trajectory: `τ`, `τ̇`, `τ̈` from the
 //! trajectory's derivatives `q, q̇, q̈, q⃛, q⁗`, in one second-order Taylor-mode RNEA on `f64`.
 //!
-//! Every body quantity of the RNEA is carried with its first two time derivatives (stored as
-//! derivatives, not Taylor coefficients: a product is `(ab)' = a'b + ab'`,
-//! `(ab)'' = a''b + 2a'b' + ab''`). The structure that makes this cheaper than dual numbers:
+//! The body velocities are carried with their derivatives to the third, the body forces with
+//! their first two (stored as derivatives, not Taylor coefficients: a product is
+//! `(ab)' = a'b + ab'`, `(ab)'' = a''b + 2a'b' + ab''`). The structure that makes this cheaper
+//! than dual numbers:
 //!
-//! - `S_i` and `I_i` are constant in body coordinates, so `(I v)^(k) = I v^(k)`, `τ^(k) = S_iᵀ f^(k)`;
+//! - `S_i` and `I_i` are constant in body coordinates: `(I v)⁽ᵏ⁾ = I v⁽ᵏ⁾`, `τ⁽ᵏ⁾ = S_iᵀ f⁽ᵏ⁾`;
 //! - the joint transform moves only through the joint, `d/dt ⁱX_λ = −v_J × ⁱX_λ` with
-//!   `v_J = S_i q̇_i`: one transform per body (the f64 `jcalc`, one `sin`/`cos`) carries all
-//!   three orders, and the derivative terms are cross products with the joint axis;
+//!   `v_J = S_i q̇_i`: one transform per body (the f64 `jcalc`, one `sin`/`cos`) serves every
+//!   order, and the derivative terms are cross products with the joint axis;
+//! - RNEA's acceleration is `a_i = v̇_i + g_i` (the body-coordinate derivative of the body
+//!   velocity plus gravity `g_i = ⁱX_0 (−a_g)`), and `g_i = [0; γ_i]` is a pure linear vector
+//!   with `ġ_i = −v_i × g_i`: no accelerations are transformed, gravity's derivatives are two
+//!   cross products;
 //! - for the force pass, `d/dt (ⁱX_λᵀ f) = ⁱX_λᵀ (ḟ + v_J ×* f)`.
 //!
 //! ```text
-//! forward  (u = ⁱX_λ y_λ, e = S ×ₘ u⁽⁰⁾)
-//!     (X y)⁽⁰⁾ = u⁽⁰⁾,  (X y)⁽¹⁾ = u⁽¹⁾ − q̇ e,  (X y)⁽²⁾ = u⁽²⁾ − q̇ S ×ₘ (u⁽¹⁾ + (X y)⁽¹⁾) − q̈ e
-//!     v⁽ᵏ⁾ = (X v_λ)⁽ᵏ⁾ + S q⁽ᵏ⁺¹⁾
-//!     a⁽ᵏ⁾ = (X a_λ)⁽ᵏ⁾ + S q⁽ᵏ⁺²⁾ + Σⱼ C(k,j) v⁽ᵏ⁻ʲ⁾ ×ₘ S q⁽ʲ⁺¹⁾
-//!     f⁽ᵏ⁾ = I a⁽ᵏ⁾ + Σⱼ C(k,j) v⁽ʲ⁾ ×* I v⁽ᵏ⁻ʲ⁾
-//! backward (z = the child's force in its own coordinates, e = S ×* f⁽⁰⁾)
-//!     τ⁽ᵏ⁾ = Sᵀ f⁽ᵏ⁾,   z⁽¹⁾ = f⁽¹⁾ + q̇ e,   z⁽²⁾ = f⁽²⁾ + q̇ S ×* (f⁽¹⁾ + z⁽¹⁾) + q̈ e,
-//!     f_λ⁽ᵏ⁾ += ⁱX_λᵀ z⁽ᵏ⁾
+//! forward  u_m = ⁱX_λ v_λ⁽ᵐ⁾,  T₀ = u₀,  T_{k+1} = T_k[u_m → u_{m+1}] − Σⱼ C(k,j) q⁽ʲ⁺¹⁾ S ×ₘ T_{k−j}
+//!          v⁽ᵏ⁾ = T_k + S q⁽ᵏ⁺¹⁾                                   (k = 0…3)
+//!          γ = E γ_λ,  γ̇ = −ω × γ,  γ̈ = −ω̇ × γ − ω × γ̇           (base: γ = −g)
+//!          p⁽ᵏ⁾ = I v⁽ᵏ⁾,  f⁽ᵏ⁾ = p⁽ᵏ⁺¹⁾ + I [0; γ⁽ᵏ⁾] + Σⱼ C(k,j) v⁽ʲ⁾ ×* p⁽ᵏ⁻ʲ⁾   (k = 0…2)
+//! backward τ⁽ᵏ⁾ = Sᵀ f⁽ᵏ⁾,  e = S ×* f⁽⁰⁾,  z⁽⁰⁾ = f⁽⁰⁾,  z⁽¹⁾ = f⁽¹⁾ + q̇ e,
+//!          z⁽²⁾ = f⁽²⁾ + q̇ S ×* (f⁽¹⁾ + z⁽¹⁾) + q̈ e,   f_λ⁽ᵏ⁾ += ⁱX_λᵀ z⁽ᵏ⁾
 //! ```
 //!
 //! Revolute and prismatic joints, any tree, and mimic joints (the map `q = G q_r + b` is
@@ -27,10 +30,10 @@
 //!
 //! The `S_i` operations are specialised once per body for the joint kind and axis (coordinate
 //! axes are component shuffles; nothing adds a zero component). Cost on the 7-DOF Panda:
-//! ≈ 15 000 instructions, 3.3× one f64 RNEA and half the dual-number RNEA (benches/RESULTS.md).
-//! A structure-of-arrays layout (the three orders of each component side by side) was measured
-//! too: 13 % more instructions on the generic x86-64 target (SSE2: the products of different
-//! orders do not vectorise and the register copies grow), so the per-order layout stays.
+//! see benches/RESULTS.md. A structure-of-arrays layout (the three orders of each component
+//! side by side) was measured too: 13 % more instructions than the per-order layout on the
+//! generic x86-64 target (SSE2: the products of different orders do not vectorise and the
+//! register copies grow), so the per-order layout stays.
 
 use nalgebra::Vector3;
 
@@ -38,8 +41,6 @@ use super::{base_acceleration, check_len};
 use crate::model::{Axis, Joint, Model};
 use crate::spatial::{Force, Motion, RigidInertia, Transform};
 
-/// A motion vector and its first two time derivatives.
-type MotionJet = [Motion<f64>; 3];
 /// A force vector and its first two time derivatives.
 type ForceJet = [Force<f64>; 3];
 
@@ -51,10 +52,10 @@ pub struct TaylorWorkspace {
     mimic: bool,
     /// `ⁱX_λ(i)` (nb).
     xup: Vec<Transform<f64>>,
-    /// `v_i, v̇_i, v̈_i` (nb).
-    v: Vec<[Motion<f64>; 3]>,
-    /// `a_i, ȧ_i, ä_i` (nb).
-    a: Vec<[Motion<f64>; 3]>,
+    /// `v_i` and its derivatives to the third (nb).
+    v: Vec<[Motion<f64>; 4]>,
+    /// `γ_i`: the linear part of `ⁱX_0 (−a_g)`, gravity in body coordinates (nb).
+    gamma: Vec<Vector3<f64>>,
     /// `f_i, ḟ_i, f̈_i` (nb).
     f: Vec<[Force<f64>; 3]>,
     /// Full-coordinate trajectory derivatives and torques (nb) of a model with mimic joints.
@@ -73,8 +74,8 @@ impl TaylorWorkspace {
             nv: model.nv(),
             mimic,
             xup: vec![Transform::identity(); nb],
-            v: vec![[Motion::zero(); 3]; nb],
-            a: vec![[Motion::zero(); 3]; nb],
+            v: vec![[Motion::zero(); 4]; nb],
+            gamma: vec![Vector3::zeros(); nb],
             f: vec![[Force::zero(); 3]; nb],
             q_full: vec![[0.0; 5]; full],
             tau_full: vec![[0.0; 3]; full],
@@ -290,58 +291,60 @@ macro_rules! with_kernel {
     };
 }
 
-/// `X y` and its two time derivatives from `u = [X y, X ẏ, X ÿ]`, with `Ẋ = −(S q̇) × X`.
+/// One body of the forward pass: `v` and its derivatives to the third, `γ`, and `f` with its
+/// first two derivatives, from the parent's `v`, `γ` (`None`: the base, at rest, `γ = −g`).
 #[inline(always)]
-fn transported<K: JointKernel>(k: K, qd: f64, qdd: f64, u: [Motion<f64>; 3]) -> [Motion<f64>; 3] {
-    let mut y1 = u[1];
-    k.add_s_cross_motion(&mut y1, &u[0], -qd);
-    let mut y2 = u[2];
-    k.add_s_cross_motion(&mut y2, &(u[1] + y1), -qd);
-    k.add_s_cross_motion(&mut y2, &u[0], -qdd);
-    [u[0], y1, y2]
-}
-
-/// One body of the forward pass: `v, a, f` and their derivatives from the parent's (`None`:
-/// the base, at rest, with the constant `−a_g`).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn forward_body<K: JointKernel>(
     k: K,
     x: &Transform<f64>,
     d: &[f64; 5],
-    parent: Option<(&MotionJet, &MotionJet)>,
-    a_grav: &Motion<f64>,
+    parent: Option<&[Motion<f64>; 4]>,
+    gamma_parent: &Vector3<f64>,
     inertia: &RigidInertia<f64>,
-) -> (MotionJet, MotionJet, ForceJet) {
-    let (qd, qdd, q3, q4) = (d[1], d[2], d[3], d[4]);
-    let zero = Motion::zero();
-    let (mut v, mut a) = match parent {
-        None => ([zero; 3], transported(k, qd, qdd, [x.apply_motion(a_grav), zero, zero])),
-        Some((vp, ap)) => (
-            transported(k, qd, qdd, [x.apply_motion(&vp[0]), x.apply_motion(&vp[1]), x.apply_motion(&vp[2])]),
-            transported(k, qd, qdd, [x.apply_motion(&ap[0]), x.apply_motion(&ap[1]), x.apply_motion(&ap[2])]),
-        ),
+) -> ([Motion<f64>; 4], Vector3<f64>, ForceJet) {
+    let (qd, qdd, q3) = (d[1], d[2], d[3]);
+    let mut v = match parent {
+        None => [Motion::zero(); 4],
+        Some(vp) => {
+            // T_k(y) = (X y)⁽ᵏ⁾ from u_m = X y⁽ᵐ⁾ (X held at t), Ẋ = −v_J × X, v_J⁽ʲ⁾ = S q⁽ʲ⁺¹⁾:
+            // T_{k+1}(y) = T_k(ẏ) − Σ_j C(k, j) v_J⁽ʲ⁾ × T_{k−j}(y).
+            let u = [x.apply_motion(&vp[0]), x.apply_motion(&vp[1]), x.apply_motion(&vp[2]), x.apply_motion(&vp[3])];
+            let t1 = |m: usize| {
+                let mut t = u[m + 1];
+                k.add_s_cross_motion(&mut t, &u[m], -qd);
+                t
+            };
+            let (t1_0, t1_1, t1_2) = (t1(0), t1(1), t1(2));
+            let mut t2_0 = t1_1;
+            k.add_s_cross_motion(&mut t2_0, &t1_0, -qd);
+            k.add_s_cross_motion(&mut t2_0, &u[0], -qdd);
+            let mut t2_1 = t1_2;
+            k.add_s_cross_motion(&mut t2_1, &t1_1, -qd);
+            k.add_s_cross_motion(&mut t2_1, &u[1], -qdd);
+            let mut t3 = t2_1;
+            k.add_s_cross_motion(&mut t3, &t2_0, -qd);
+            k.add_s_cross_motion(&mut t3, &t1_0, -2.0 * qdd);
+            k.add_s_cross_motion(&mut t3, &u[0], -q3);
+            [u[0], t1_0, t2_0, t3]
+        }
     };
     // v⁽ᵏ⁾ += S q⁽ᵏ⁺¹⁾
-    k.add_s(&mut v[0], qd);
-    k.add_s(&mut v[1], qdd);
-    k.add_s(&mut v[2], q3);
-    // a = X a_λ + S q̈ + v ×ₘ S q̇, differentiated twice (v ×ₘ S x = −x S ×ₘ v).
-    k.add_s(&mut a[0], qdd);
-    k.add_s(&mut a[1], q3);
-    k.add_s(&mut a[2], q4);
-    k.add_s_cross_motion(&mut a[0], &v[0], -qd);
-    k.add_s_cross_motion(&mut a[1], &v[1], -qd);
-    k.add_s_cross_motion(&mut a[1], &v[0], -qdd);
-    k.add_s_cross_motion(&mut a[2], &v[2], -qd);
-    k.add_s_cross_motion(&mut a[2], &v[1], -2.0 * qdd);
-    k.add_s_cross_motion(&mut a[2], &v[0], -q3);
-    // f = I a + v ×* I v
-    let (h0, h1, h2) = (inertia.mul_motion(&v[0]), inertia.mul_motion(&v[1]), inertia.mul_motion(&v[2]));
-    let f0 = inertia.mul_motion(&a[0]) + v[0].cross_force(&h0);
-    let f1 = inertia.mul_motion(&a[1]) + v[1].cross_force(&h0) + v[0].cross_force(&h1);
-    let f2 = inertia.mul_motion(&a[2]) + v[2].cross_force(&h0) + v[1].cross_force(&h1).scale(2.0) + v[0].cross_force(&h2);
-    (v, a, [f0, f1, f2])
+    for (vk, &s) in v.iter_mut().zip(&d[1..]) {
+        k.add_s(vk, s);
+    }
+    // Gravity g_i = ⁱX_0 (−a_g) = [0; γ] is a pure linear vector: γ = E γ_λ, and since −a_g is
+    // constant, ġ = −v × g: γ̇ = −ω × γ, γ̈ = −ω̇ × γ − ω × γ̇.
+    let gamma = x.e * gamma_parent;
+    let g1 = -v[0].w.cross(&gamma);
+    let g2 = -(v[1].w.cross(&gamma) + v[0].w.cross(&g1));
+    // RNEA's a = v̇ + g, so with p⁽ᵏ⁾ = I v⁽ᵏ⁾: I a⁽ᵏ⁾ = p⁽ᵏ⁺¹⁾ + I [0; γ⁽ᵏ⁾] = p⁽ᵏ⁺¹⁾ + [h × γ⁽ᵏ⁾; m γ⁽ᵏ⁾];
+    // f = I a + v ×* I v, differentiated twice.
+    let p = [inertia.mul_motion(&v[0]), inertia.mul_motion(&v[1]), inertia.mul_motion(&v[2]), inertia.mul_motion(&v[3])];
+    let ig = |g: &Vector3<f64>| Force { n: inertia.h.cross(g), f: g * inertia.m };
+    let f0 = p[1] + ig(&gamma) + v[0].cross_force(&p[0]);
+    let f1 = p[2] + ig(&g1) + v[1].cross_force(&p[0]) + v[0].cross_force(&p[1]);
+    let f2 = p[3] + ig(&g2) + v[2].cross_force(&p[0]) + v[1].cross_force(&p[1]).scale(2.0) + v[0].cross_force(&p[2]);
+    (v, gamma, [f0, f1, f2])
 }
 
 /// One body of the backward pass: its force and derivatives in the parent's coordinates,
@@ -362,21 +365,24 @@ fn rnea_taylor_tree(model: &Model<f64>, ws: &mut TaylorWorkspace, q: &[[f64; 5]]
     let nb = model.nb;
     check_len("q", q, nb);
     check_len("tau", tau, nb);
-    let a_grav = base_acceleration(model);
+    let gamma_base = base_acceleration(model).v;
     let (parent, inertia, joint, x_tree) = (&model.parent[..nb], &model.inertia[..nb], &model.joint[..nb], &model.x_tree[..nb]);
-    let (xup, v, a, f) = (&mut ws.xup[..nb], &mut ws.v[..nb], &mut ws.a[..nb], &mut ws.f[..nb]);
+    let (xup, v, gamma, f) = (&mut ws.xup[..nb], &mut ws.v[..nb], &mut ws.gamma[..nb], &mut ws.f[..nb]);
     let (q, tau) = (&q[..nb], &mut tau[..nb]);
     for i in 0..nb {
         xup[i] = joint[i].jcalc(&x_tree[i], q[i][0]);
     }
     for i in 0..nb {
-        let parent = parent[i].map(|p| {
-            assert!(p < i);
-            (&v[p], &a[p])
-        });
-        let (vi, ai, fi) = with_kernel!(&joint[i], k => forward_body(k, &xup[i], &q[i], parent, &a_grav, &inertia[i]));
+        let (vp, gp) = match parent[i] {
+            None => (None, &gamma_base),
+            Some(p) => {
+                assert!(p < i);
+                (Some(&v[p]), &gamma[p])
+            }
+        };
+        let (vi, gi, fi) = with_kernel!(&joint[i], k => forward_body(k, &xup[i], &q[i], vp, gp, &inertia[i]));
         v[i] = vi;
-        a[i] = ai;
+        gamma[i] = gi;
         f[i] = fi;
     }
     for i in (0..nb).rev() {
