@@ -69,7 +69,7 @@ fn matches_the_dual_number_rnea_on_random_chains_and_trees() {
             }
         }
     }
-    // The tolerance is not vacuous: a state with non-zero torques differs from zero.
+    eprintln!("worst relative error against the dual numbers: {worst:e}");
     assert!(worst < 1e-12, "worst {worst:e}");
 }
 
