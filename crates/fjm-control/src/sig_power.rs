@@ -98,16 +98,7 @@ fn exp_normal(y: f64) -> f64 {
 /// If `out` and `v` differ in length.
 pub fn sig_pow(v: &[f64], gamma: f64, out: &mut [f64]) {
     assert_eq!(v.len(), out.len(), "sig_pow: {} inputs, {} outputs", v.len(), out.len());
-    // Branch-free pass (vectorised): entries outside the fast range get a placeholder.
-    let mut rare = false;
-    for (o, &x) in out.iter_mut().zip(v) {
-        let a = x.abs();
-        let fast = (MIN_FAST..=MAX_FAST).contains(&a);
-        rare |= !fast;
-        let a = if fast { a } else { 1.0 };
-        *o = exp_normal(gamma * ln_normal(a)).copysign(x);
-    }
-    if !rare {
+    if !fast_pass_dispatch(v, gamma, out) {
         return;
     }
     // The rare rest (zero, subnormal, huge, non-finite), exactly.
@@ -117,6 +108,45 @@ pub fn sig_pow(v: &[f64], gamma: f64, out: &mut [f64]) {
             *o = if a == 0.0 { 0.0 } else { a.powf(gamma).copysign(x) };
         }
     }
+}
+
+/// The branch-free first pass (the compiler vectorises it): every entry through
+/// `exp(γ ln|v|)`, entries outside the fast range with a placeholder; true if there was one.
+#[inline(always)]
+fn fast_pass(v: &[f64], gamma: f64, out: &mut [f64]) -> bool {
+    let mut rare = false;
+    for (o, &x) in out.iter_mut().zip(v) {
+        let a = x.abs();
+        let fast = (MIN_FAST..=MAX_FAST).contains(&a);
+        rare |= !fast;
+        let a = if fast { a } else { 1.0 };
+        *o = exp_normal(gamma * ln_normal(a)).copysign(x);
+    }
+    rare
+}
+
+/// [`fast_pass`] compiled for AVX2: four lanes instead of the baseline's two. Only the vector
+/// width changes; every entry goes through the same IEEE operations in the same order (no FMA
+/// contraction, which Rust never does on its own), so the result is bit-identical to the
+/// baseline build's (tested).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn fast_pass_avx2(v: &[f64], gamma: f64, out: &mut [f64]) -> bool {
+    fast_pass(v, gamma, out)
+}
+
+/// [`fast_pass`] in the widest form this CPU runs: the AVX2 copy when the build does not
+/// already assume AVX2 and the CPU has it (std caches the CPUID check), else the build's own.
+#[inline]
+#[allow(unsafe_code)] // the one call of a `#[target_feature]` function, after its CPUID check
+fn fast_pass_dispatch(v: &[f64], gamma: f64, out: &mut [f64]) -> bool {
+    #[cfg(all(target_arch = "x86_64", not(target_feature = "avx2")))]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked on the line above), the only requirement
+        // of `fast_pass_avx2`.
+        return unsafe { fast_pass_avx2(v, gamma, out) };
+    }
+    fast_pass(v, gamma, out)
 }
 
 #[cfg(test)]
@@ -219,5 +249,25 @@ mod tests {
         assert_eq!(out[5], -f64::INFINITY);
         assert!(out[6].is_nan());
         assert_eq!(&out[7..], &[1.0, -1.0, 8f64.sqrt()]);
+    }
+
+    #[test]
+    fn the_dispatched_pass_is_bit_identical_to_the_baseline_pass() {
+        // Lengths 0..=37 cover every remainder of 2-, 4- and 8-lane loops; the values span the
+        // fast range and include entries that need the exact pass.
+        let mut v = sample(37);
+        v[5] = 0.0;
+        v[11] = f64::NAN;
+        for len in 0..=v.len() {
+            for gamma in [0.05, 0.5, 0.7, 0.95] {
+                let (mut base, mut wide) = (vec![0.0; len], vec![0.0; len]);
+                let rare_base = fast_pass(&v[..len], gamma, &mut base);
+                let rare_wide = fast_pass_dispatch(&v[..len], gamma, &mut wide);
+                assert_eq!(rare_base, rare_wide, "len {len}");
+                for (i, (b, w)) in base.iter().zip(&wide).enumerate() {
+                    assert_eq!(b.to_bits(), w.to_bits(), "len {len}, γ {gamma}, entry {i}: {b:e} vs {w:e}");
+                }
+            }
+        }
     }
 }
