@@ -275,10 +275,8 @@ impl Rafsmc {
         match self.cfg.bound {
             BoundFunction::ErrorNorm => norm(&self.e),
             BoundFunction::OnePlusErrorNorm => 1.0 + norm(&self.e),
-            BoundFunction::StateNorm => match self.cfg.coordinates {
-                Coordinates::Fjm => x.iter().map(|v| v * v).sum::<f64>().sqrt(),
-                Coordinates::Paper => Coordinates::Paper.norm(self.n, &self.t_scale, x),
-            },
+            // ‖P T x‖: in the controller's coordinates and link-side units, like every norm.
+            BoundFunction::StateNorm => self.cfg.coordinates.norm(self.n, &self.t_scale, x),
             BoundFunction::ErrorNormSquared => dot(&self.e, &self.e),
         }
     }

@@ -50,8 +50,8 @@ fn formula(c: &Rafsmc, nominal: &FjmModel, t: f64, x: &[f64], xd: &[f64], xdd: &
     let h = match cfg.bound {
         BoundFunction::ErrorNorm => e.norm(),
         BoundFunction::OnePlusErrorNorm => 1.0 + e.norm(),
-        // fjm's coordinates: the raw state; the paper's: P T x (as Rafsmc::bound has it).
-        BoundFunction::StateNorm if cfg.coordinates == Coordinates::Fjm => DVector::from_column_slice(x).norm(),
+        // ‖P T x‖: the state in the controller's coordinates and units, as every other norm
+        // (P = 1 in fjm's coordinates).
         BoundFunction::StateNorm => (&pt * DVector::from_column_slice(x)).norm(),
         BoundFunction::ErrorNormSquared => e.norm_squared(),
     };

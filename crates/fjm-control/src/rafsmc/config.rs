@@ -16,7 +16,8 @@ pub enum BoundFunction {
     ErrorNorm,
     /// `1 + ‖e‖₂`.
     OnePlusErrorNorm,
-    /// `‖x‖₂`.
+    /// `‖P T x‖₂`: the state in the controller's coordinates, motor entries scaled to the
+    /// link side with `consistent_units` (as the error e = P T x̂).
     StateNorm,
     /// `‖e‖₂²`.
     ErrorNormSquared,
