@@ -13,13 +13,13 @@
 
 use fjm_dynamics::rnea;
 use fjm_plant::{link_side_scales, Block, FjmModel, PlantWorkspace, StateRef};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{Controller, ReferenceSample};
 use crate::error::ControlError;
 use crate::signals::SignalLayout;
-use crate::surface::{design_surface, inertia_diagonal, SurfaceSpec};
+use crate::surface::{apply_c, block_diagonals, design_surface, inertia_diagonal, SurfaceSpec};
 
 fn positive(name: &str, v: f64) -> Result<(), ControlError> {
     if v.is_finite() && v > 0.0 {
@@ -73,14 +73,16 @@ pub struct BlSmc {
     ws: PlantWorkspace,
     /// C (n × 4n) on the link-side-scaled error.
     c: DMatrix<f64>,
+    /// C's four diagonals when its blocks are diagonal (then C v is per-joint sums), else empty.
+    c_diag: Vec<f64>,
     /// Diagonal of T (4n).
     t_scale: Vec<f64>,
     /// Diagonal of C T B (n): C4 is diagonal for every surface the helper makes.
     ctb: Vec<f64>,
     fnom: Vec<f64>,
-    v: DVector<f64>,
-    s: DVector<f64>,
-    w: DVector<f64>,
+    v: Vec<f64>,
+    s: Vec<f64>,
+    w: Vec<f64>,
 }
 
 impl BlSmc {
@@ -108,13 +110,14 @@ impl BlSmc {
         }
         Ok(Self {
             ws: PlantWorkspace::new(&nominal),
+            c_diag: block_diagonals(&d.c),
             c: d.c,
             t_scale,
             ctb,
             fnom: vec![0.0; 4 * n],
-            v: DVector::zeros(4 * n),
-            s: DVector::zeros(n),
-            w: DVector::zeros(n),
+            v: vec![0.0; 4 * n],
+            s: vec![0.0; n],
+            w: vec![0.0; n],
             cfg,
             nominal,
         })
@@ -131,14 +134,14 @@ impl Controller for BlSmc {
     fn compute(&mut self, _t: f64, x: &[f64], reference: &ReferenceSample<'_>, _z: &[f64], u: &mut [f64], _zdot: &mut [f64]) {
         let n = self.nominal.n();
         self.nominal.drift(&mut self.ws, x, &mut self.fnom);
-        for (k, v) in self.v.iter_mut().enumerate() {
-            *v = self.t_scale[k] * (x[k] - reference.x_des[k]);
+        for (((v, &t), &a), &b) in self.v.iter_mut().zip(&self.t_scale).zip(x).zip(reference.x_des) {
+            *v = t * (a - b);
         }
-        self.s.gemv(1.0, &self.c, &self.v, 0.0);
-        for (k, v) in self.v.iter_mut().enumerate() {
-            *v = self.t_scale[k] * (self.fnom[k] - reference.xdot_des[k]);
+        apply_c(&self.c_diag, &self.c, &self.v, &mut self.s);
+        for (((v, &t), &a), &b) in self.v.iter_mut().zip(&self.t_scale).zip(&self.fnom).zip(reference.xdot_des) {
+            *v = t * (a - b);
         }
-        self.w.gemv(1.0, &self.c, &self.v, 0.0);
+        apply_c(&self.c_diag, &self.c, &self.v, &mut self.w);
         let limits = self.nominal.input_limits();
         for i in 0..n {
             let s = self.s[i];
@@ -150,7 +153,7 @@ impl Controller for BlSmc {
         (0..self.nominal.n()).map(|i| format!("s_{i}")).collect()
     }
     fn diagnostics(&self) -> &[f64] {
-        self.s.as_slice()
+        &self.s
     }
     fn layout(&self) -> SignalLayout {
         SignalLayout { sliding: 0..self.nominal.n(), ..SignalLayout::default() }

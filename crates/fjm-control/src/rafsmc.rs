@@ -30,32 +30,11 @@ use crate::error::ControlError;
 use crate::sampled_check::LinearLaw;
 use crate::sig_power::sig_pow;
 use crate::signals::{EstimateKind, SignalLayout};
-use crate::surface::{design_surface, is_block_diagonal, smooth_loop_report, SmoothLoopReport, SurfaceSpec};
+use crate::surface::{apply_c, block_diagonals, design_surface, smooth_loop_report, SmoothLoopReport, SurfaceSpec};
 
 mod config;
 
 pub use config::{Adaptation, BoundFunction, RafsmcConfig, Switching};
-
-/// `out = C v`: per-joint sums when C is block-diagonal (`c_diag`: its four diagonals one
-/// after the other, in the order of v's blocks), else a dense product. Does not allocate.
-#[inline]
-fn apply_c(c_diag: &[f64], c: &DMatrix<f64>, v: &[f64], out: &mut [f64]) {
-    let n = c_diag.len() / 4;
-    if n > 0 && out.len() == n {
-        let (d0, rest) = c_diag.split_at(n);
-        let (d1, rest) = rest.split_at(n);
-        let (d2, d3) = rest.split_at(n);
-        let (v0, rest) = v[..4 * n].split_at(n);
-        let (v1, rest) = rest.split_at(n);
-        let (v2, v3) = rest.split_at(n);
-        for i in 0..n {
-            out[i] = d0[i] * v0[i] + d1[i] * v1[i] + d2[i] * v2[i] + d3[i] * v3[i];
-        }
-    } else {
-        let mut o = DVectorViewMut::from_slice(out, c.nrows());
-        o.gemv(1.0, c, &DVectorView::from_slice(v, c.ncols()), 0.0);
-    }
-}
 
 /// `out = P T (a − b)` (4n): a difference of states in the controller's coordinates
 /// (`t_scale` = diag T). Does not allocate.
@@ -195,11 +174,7 @@ impl Rafsmc {
         let limits = nominal.input_limits().to_vec();
         let ws = PlantWorkspace::new(&nominal);
         let cb_is_diag = m == n && (0..n).all(|i| (0..n).all(|j| i == j || cb_inv[(i, j)] == 0.0));
-        let c_diag = if !cfg.literal_2n && is_block_diagonal(&c) {
-            (0..4).flat_map(|blk| (0..n).map(move |i| (blk, i))).map(|(blk, i)| c[(i, blk * n + i)]).collect()
-        } else {
-            Vec::new()
-        };
+        let c_diag = if cfg.literal_2n { Vec::new() } else { block_diagonals(&c) };
         let cb_inv_diag = if cb_is_diag { (0..n).map(|i| cb_inv[(i, i)]).collect() } else { Vec::new() };
         Ok(Self {
             c_diag,

@@ -28,7 +28,7 @@
 
 use fjm_dynamics::crba;
 use fjm_plant::{eigenvalues, linearize_exact, Block, FjmModel, PlantWorkspace};
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, DVectorView, DVectorViewMut};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ControlError;
@@ -120,6 +120,37 @@ impl SurfaceDesign {
 pub fn is_block_diagonal(c: &DMatrix<f64>) -> bool {
     let n = c.nrows();
     (0..n).all(|i| (0..c.ncols()).all(|j| j % n == i || c[(i, j)] == 0.0))
+}
+
+/// The four diagonals of an n × 4n `C` whose every n × n block is diagonal, one block after
+/// the other (4n entries, for [`apply_c`]); empty if a block is not diagonal.
+pub(crate) fn block_diagonals(c: &DMatrix<f64>) -> Vec<f64> {
+    let n = c.nrows();
+    if c.ncols() != 4 * n || !is_block_diagonal(c) {
+        return Vec::new();
+    }
+    (0..4).flat_map(|blk| (0..n).map(move |i| (blk, i))).map(|(blk, i)| c[(i, blk * n + i)]).collect()
+}
+
+/// `out = C v`: per-joint sums when C is block-diagonal (`c_diag`: its four diagonals one
+/// after the other, in the order of v's blocks), else a dense product. Does not allocate.
+#[inline]
+pub(crate) fn apply_c(c_diag: &[f64], c: &DMatrix<f64>, v: &[f64], out: &mut [f64]) {
+    let n = c_diag.len() / 4;
+    if n > 0 && out.len() == n {
+        let (d0, rest) = c_diag.split_at(n);
+        let (d1, rest) = rest.split_at(n);
+        let (d2, d3) = rest.split_at(n);
+        let (v0, rest) = v[..4 * n].split_at(n);
+        let (v1, rest) = rest.split_at(n);
+        let (v2, v3) = rest.split_at(n);
+        for i in 0..n {
+            out[i] = d0[i] * v0[i] + d1[i] * v1[i] + d2[i] * v2[i] + d3[i] * v3[i];
+        }
+    } else {
+        let mut o = DVectorViewMut::from_slice(out, c.nrows());
+        o.gemv(1.0, c, &DVectorView::from_slice(v, c.ncols()), 0.0);
+    }
 }
 
 /// The coefficients `(c1, c2, c3)` placing the three poles of one isolated joint (c4 = 1):
@@ -355,6 +386,32 @@ pub fn design_surface(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn per_joint_sums_equal_the_dense_product_of_a_block_diagonal_surface() {
+        let n = 3;
+        let mut c = DMatrix::zeros(n, 4 * n);
+        for i in 0..n {
+            for blk in 0..4 {
+                c[(i, blk * n + i)] = 1.0 + (i * 4 + blk) as f64 * 0.37 - 2.0;
+            }
+        }
+        let v: Vec<f64> = (0..4 * n).map(|k| (k as f64 * 1.3).sin() * 10f64.powi(k as i32 % 5 - 2)).collect();
+        let diag = block_diagonals(&c);
+        assert_eq!(diag.len(), 4 * n);
+        let (mut sums, mut dense) = (vec![0.0; n], vec![0.0; n]);
+        apply_c(&diag, &c, &v, &mut sums);
+        apply_c(&[], &c, &v, &mut dense);
+        let want = &c * nalgebra::DVector::from_column_slice(&v);
+        for i in 0..n {
+            assert!((sums[i] - want[i]).abs() <= 1e-15 * want[i].abs().max(1.0), "row {i}: {} vs {}", sums[i], want[i]);
+            assert_eq!(sums[i], dense[i], "row {i}");
+        }
+        // One off-diagonal entry: no diagonals, the dense product is used.
+        c[(0, 1)] = 0.5;
+        assert!(block_diagonals(&c).is_empty());
+        assert!(block_diagonals(&DMatrix::zeros(2 * n, 4 * n)).is_empty());
+    }
 
     #[test]
     fn placed_poles_are_the_roots_of_the_isolated_joint_with_gravity() {
