@@ -275,20 +275,47 @@ impl SampleSink for PlotTrace {
             self.in_last = 0;
         }
         let base = (self.t.len() - 1) * c;
-        // Branch-free over equal-length slices (the compiler vectorises it): a non-finite
-        // value leaves its channel's bucket as it was (min with +∞, max with −∞, + 0, + 0).
         let (lo, hi) = (&mut self.lo[base..base + c], &mut self.hi[base..base + c]);
         let (sum, count) = (&mut self.sum[base..base + c], &mut self.count[base..base + c]);
-        for ((((&x, lo), hi), sum), count) in self.scratch[..c].iter().zip(lo).zip(hi).zip(sum).zip(count) {
-            let ok = x.is_finite();
-            *lo = lo.min(if ok { x } else { f64::INFINITY });
-            *hi = hi.max(if ok { x } else { f64::NEG_INFINITY });
-            *sum += if ok { x } else { 0.0 };
-            *count += u32::from(ok);
-        }
+        update_bucket_dispatch(&self.scratch[..c], lo, hi, sum, count);
         self.in_last += 1;
         self.samples += 1;
     }
+}
+
+/// One sample into one bucket per channel: min, max, sum and count of the finite values
+/// (branch-free over equal-length slices, so the compiler vectorises it; a non-finite value
+/// leaves its channel's bucket as it was: min with +∞, max with −∞, + 0, + 0).
+#[inline(always)]
+fn update_bucket(xs: &[f64], lo: &mut [f64], hi: &mut [f64], sum: &mut [f64], count: &mut [u32]) {
+    for ((((&x, lo), hi), sum), count) in xs.iter().zip(lo).zip(hi).zip(sum).zip(count) {
+        let ok = x.is_finite();
+        *lo = lo.min(if ok { x } else { f64::INFINITY });
+        *hi = hi.max(if ok { x } else { f64::NEG_INFINITY });
+        *sum += if ok { x } else { 0.0 };
+        *count += u32::from(ok);
+    }
+}
+
+/// [`update_bucket`] compiled for AVX2 (four lanes instead of SSE2's two): the same IEEE
+/// operations per channel, so bit-identical buckets (tested).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn update_bucket_avx2(xs: &[f64], lo: &mut [f64], hi: &mut [f64], sum: &mut [f64], count: &mut [u32]) {
+    update_bucket(xs, lo, hi, sum, count);
+}
+
+/// [`update_bucket`] in the widest form this CPU runs (the AVX2 copy when the build does not
+/// assume AVX2 and the CPU has it; std caches the CPUID check).
+#[allow(unsafe_code)] // the one call of a `#[target_feature]` function, after its CPUID check
+fn update_bucket_dispatch(xs: &[f64], lo: &mut [f64], hi: &mut [f64], sum: &mut [f64], count: &mut [u32]) {
+    #[cfg(all(target_arch = "x86_64", not(target_feature = "avx2")))]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked on the line above), the only requirement of
+        // `update_bucket_avx2`.
+        return unsafe { update_bucket_avx2(xs, lo, hi, sum, count) };
+    }
+    update_bucket(xs, lo, hi, sum, count);
 }
 
 /// A series reduced to buckets: time, min, max, mean.
@@ -356,6 +383,30 @@ impl Envelope {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_dispatched_bucket_update_is_bit_identical_to_the_baseline() {
+        // 0..=37 channels (every remainder of 2- and 4-lane loops), finite and non-finite values.
+        let xs: Vec<f64> = (0..37)
+            .map(|k| match k % 9 {
+                3 => f64::NAN,
+                5 => f64::INFINITY,
+                7 => -0.0,
+                _ => (k as f64 * 0.77).sin() * 10f64.powi(k % 7 - 3),
+            })
+            .collect();
+        for c in 0..=xs.len() {
+            let start: Vec<f64> = (0..c).map(|k| (k as f64 * 1.9).cos()).collect();
+            let (mut lo_a, mut hi_a, mut sum_a, mut n_a) = (start.clone(), start.clone(), start.clone(), vec![3u32; c]);
+            let (mut lo_b, mut hi_b, mut sum_b, mut n_b) = (start.clone(), start.clone(), start, vec![3u32; c]);
+            for _ in 0..3 {
+                update_bucket(&xs[..c], &mut lo_a, &mut hi_a, &mut sum_a, &mut n_a);
+                update_bucket_dispatch(&xs[..c], &mut lo_b, &mut hi_b, &mut sum_b, &mut n_b);
+            }
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!((bits(&lo_a), bits(&hi_a), bits(&sum_a), &n_a), (bits(&lo_b), bits(&hi_b), bits(&sum_b), &n_b), "{c} channels");
+        }
+    }
 
     #[test]
     fn envelope_keeps_extremes() {
