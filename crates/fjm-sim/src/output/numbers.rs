@@ -34,6 +34,12 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
     }
     let mut buf = zmij::Buffer::new();
     let text = buf.format_finite(v).as_bytes();
+    // Fast path: in std's plain range zmij writes plain decimals too, the same text as std's
+    // except a trailing ".0" on whole numbers ("100.0" for std's "100").
+    if (1e-4..1e6).contains(&v.abs()) && !text.contains(&b'e') {
+        out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
+        return;
+    }
     // text = [-] I [. F] [e [±] X]: the digits I F (leading zeros dropped) are d, and
     // v = ±d · 10^(X − |F|).
     let start = usize::from(text[0] == b'-');
