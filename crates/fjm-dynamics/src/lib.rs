@@ -4,6 +4,8 @@
 //! (`T: RealField + Copy`; `f64` is the fast path, dual numbers give exact derivatives):
 //!
 //! - [`rnea`]: inverse dynamics `τ = D(q) q̈ + C(q, q̇) q̇ + g(q)`
+//! - [`rnea_time_derivatives`]: `τ`, `τ̇`, `τ̈` along a trajectory from `q … q⁗`, one f64 pass
+//!   (second-order Taylor mode; equal to [`rnea`] on second-order dual numbers to rounding)
 //! - [`crba`]: the joint-space mass matrix `D(q)`
 //! - [`aba`]: forward dynamics `q̈ = D(q)⁻¹ (τ − C q̇ − g)` in O(n)
 //! - [`coriolis_matrix`]: `C(q, q̇)` with `Ḋ − 2C` skew-symmetric
@@ -49,7 +51,10 @@ pub mod spatial;
 mod trig;
 pub mod workspace;
 
-pub use algorithms::{aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea};
+pub use algorithms::{
+    aba, bias, coriolis_matrix, crba, forward_kinematics, gravity, kinetic_energy, potential_energy, rnea, rnea_time_derivatives,
+    TaylorWorkspace,
+};
 pub use drive_hint::DriveHint;
 pub use error::ModelError;
 pub use mimic::Coupling;
