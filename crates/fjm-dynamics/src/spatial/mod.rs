@@ -26,7 +26,7 @@ pub(crate) use inertia::BiasInertia;
 pub use inertia::{ArticulatedInertia, RigidInertia};
 
 /// `E v`. For f64 nalgebra's product (inlined, vectorised); for other scalars (the dual
-/// numbers of the consistent reference and the exact linearization) written out in the same
+/// numbers of the exact linearization and of the tests) written out in the same
 /// order, `Σ_j E_ij v_j`: nalgebra's generic product is a call per product there.
 #[inline(always)]
 pub(crate) fn mat_vec<T: RealField + Copy>(e: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
