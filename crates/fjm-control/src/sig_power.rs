@@ -129,7 +129,7 @@ fn fast_pass(v: &[f64], gamma: f64, out: &mut [f64]) -> bool {
 /// width changes; every entry goes through the same IEEE operations in the same order (no FMA
 /// contraction, which Rust never does on its own), so the result is bit-identical to the
 /// baseline build's (tested).
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(target_feature = "avx2")))]
 #[target_feature(enable = "avx2")]
 fn fast_pass_avx2(v: &[f64], gamma: f64, out: &mut [f64]) -> bool {
     fast_pass(v, gamma, out)
@@ -254,7 +254,11 @@ mod tests {
     #[test]
     fn the_dispatched_pass_is_bit_identical_to_the_baseline_pass() {
         // Lengths 0..=37 cover every remainder of 2-, 4- and 8-lane loops; the values span the
-        // fast range and include entries that need the exact pass.
+        // fast range and include entries that need the exact pass. The test profile (workspace
+        // opt-level 1) vectorises neither copy, so there this checks the dispatch and the
+        // kernel; `cargo test --release -p fjm-control --lib sig_power` checks the vector code.
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "avx2")))]
+        eprintln!("dispatched pass: {}", if std::arch::is_x86_feature_detected!("avx2") { "AVX2" } else { "baseline (no AVX2 here)" });
         let mut v = sample(37);
         v[5] = 0.0;
         v[11] = f64::NAN;

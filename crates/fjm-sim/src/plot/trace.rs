@@ -298,8 +298,9 @@ fn update_bucket(xs: &[f64], lo: &mut [f64], hi: &mut [f64], sum: &mut [f64], co
 }
 
 /// [`update_bucket`] compiled for AVX2 (four lanes instead of SSE2's two): the same IEEE
-/// operations per channel, so bit-identical buckets (tested).
-#[cfg(target_arch = "x86_64")]
+/// operations per channel, so bit-identical buckets (tested; the sign of a zero extreme, which
+/// Rust's `min`/`max` leave open, aside).
+#[cfg(all(target_arch = "x86_64", not(target_feature = "avx2")))]
 #[target_feature(enable = "avx2")]
 fn update_bucket_avx2(xs: &[f64], lo: &mut [f64], hi: &mut [f64], sum: &mut [f64], count: &mut [u32]) {
     update_bucket(xs, lo, hi, sum, count);
@@ -387,6 +388,8 @@ mod tests {
     #[test]
     fn the_dispatched_bucket_update_is_bit_identical_to_the_baseline() {
         // 0..=37 channels (every remainder of 2- and 4-lane loops), finite and non-finite values.
+        // The test profile (opt-level 1) vectorises neither copy: there this checks the dispatch
+        // and the update; `cargo test --release -p fjm-sim --lib trace` checks the vector code.
         let xs: Vec<f64> = (0..37)
             .map(|k| match k % 9 {
                 3 => f64::NAN,
