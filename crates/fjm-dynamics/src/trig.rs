@@ -126,6 +126,27 @@ mod tests {
     }
 
     #[test]
+    fn the_fused_kernel_matches_the_standard_library_too() {
+        // The path of builds for a target with FMA, called directly: `f64::mul_add` is exact in
+        // every build (in software without FMA hardware), so the generic CI checks it too.
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let x = -2e3 + 4e3 * (i as f64 / 200_000.0) + 1e-7 * (i % 7) as f64;
+            let shifted = x * core::f64::consts::FRAC_2_PI + ROUNDER;
+            let k = shifted - ROUNDER;
+            let (s, c) = sin_cos_reduced_fused(x, k);
+            let (s, c) = place_in_quadrant(s, c, shifted.to_bits());
+            let (s0, c0) = x.sin_cos();
+            let abs_ok = (s - s0).abs() <= 4e-16 * (1.0 + x.abs() * 1e-3) && (c - c0).abs() <= 4e-16 * (1.0 + x.abs() * 1e-3);
+            assert!(abs_ok, "x = {x:e}: ({s:e}, {c:e}) vs ({s0:e}, {c0:e})");
+            if s0.abs() > 1e-3 && c0.abs() > 1e-3 {
+                worst = worst.max(ulps(s, s0)).max(ulps(c, c0));
+            }
+        }
+        assert!(worst <= 2.0, "worst {worst} ulp away from a zero of sin or cos");
+    }
+
+    #[test]
     fn matches_the_standard_library_to_two_ulp() {
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         let mut next = || {

@@ -234,3 +234,24 @@ pub(super) fn classify_axis(a: &Vector3<f64>) -> Axis<f64> {
         Axis::General(*a)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_fused_row_rotation_is_the_rotation_about_each_coordinate_axis() {
+        // `rotate_rows_fused` is the path of builds for a target with FMA; called directly (in a
+        // build without FMA its products are plain) it must be R(a, q)ᵀ E for a = x, y, z.
+        let e = Matrix3::new(0.3, -0.2, 0.9, 0.5, 0.7, -0.1, -0.8, 0.4, 0.2);
+        for q in [-2.9, -0.6, 0.0, 0.6, 1.7] {
+            let (s, c) = crate::trig::sin_cos(q);
+            for (axis, a) in [(Axis::X, Vector3::x()), (Axis::Y, Vector3::y()), (Axis::Z, Vector3::z())] {
+                let got = rotate_rows_fused(&axis, &e, s, c).expect("a coordinate axis");
+                let want = axis_angle(&a, q).tr_mul(&e);
+                assert!((got - want).abs().max() < 1e-15, "axis {a:?}, q = {q}");
+            }
+            assert!(rotate_rows_fused(&Axis::General(Vector3::new(0.6, 0.8, 0.0)), &e, s, c).is_none());
+        }
+    }
+}
