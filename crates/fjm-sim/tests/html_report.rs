@@ -181,7 +181,7 @@ fn deflection_norm(rec: &Record, k: usize) -> f64 {
 fn check_poses(data: &Value, run: usize, rep: &RunReport, l: &LoadedScenario) {
     let robot = fjm_urdf::load_urdf(&l.urdf_path()).unwrap();
     let model = &robot.model;
-    let n = model.nv();
+    let (n, nb) = (model.nv(), model.nb());
     let r = &data["runs"][run];
     let samples: Vec<usize> = r["samples"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
     let t = f64s(r["t"].as_str().unwrap());
@@ -192,15 +192,16 @@ fn check_poses(data: &Value, run: usize, rep: &RunReport, l: &LoadedScenario) {
     assert_eq!(*samples.last().unwrap(), rep.record.len() - 1);
     let duration = rep.record.t.last().unwrap();
     assert_eq!(samples.len(), ((duration * 50.0).ceil() as usize + 1).min(rep.record.len()));
-    assert_eq!(poses.len(), samples.len() * n * 7);
+    // Every body, mimic followers included.
+    assert_eq!(poses.len(), samples.len() * nb * 7);
     let mut ws = Workspace::new(model);
     for (f, &k) in samples.iter().enumerate() {
         assert_eq!(t[f], rep.record.t[k]);
         for (p, x) in [(&poses, rep.record.x(k)), (&des, rep.record.x_des(k))] {
             forward_kinematics(model, &mut ws, &x[..n]);
-            for i in 0..n {
+            for i in 0..nb {
                 let xf = ws.body_transform(i);
-                let o = (f * n + i) * 7;
+                let o = (f * nb + i) * 7;
                 for a in 0..3 {
                     assert!((p[o + a] - xf.r[a]).abs() < 1e-12, "frame {f} body {i}");
                 }
@@ -215,6 +216,75 @@ fn check_poses(data: &Value, run: usize, rep: &RunReport, l: &LoadedScenario) {
             assert_eq!(defl[f * n + i], rep.record.reduction[i] * x[n + i] - x[i]);
         }
     }
+}
+
+/// A 0.05 s run of a shipped vendor scenario: its loaded scenario, run and page data.
+fn vendor_run(name: &str, dir: &std::path::Path) -> (LoadedScenario, RunReport, String, Value) {
+    let text = std::fs::read_to_string(repo().join(format!("scenarios/vendor/{name}_sine_nominal.toml")))
+        .unwrap()
+        .replace("duration = 10.0", "duration = 0.05");
+    let l = LoadedScenario::from_toml_str(&text, name, repo().join("scenarios/vendor")).unwrap();
+    let rep = run(&l, dir);
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    let data = page_json(&html);
+    (l, rep, html, data)
+}
+
+#[test]
+fn mimic_followers_are_posed_and_coloured_by_their_leader() {
+    // Baxter (example-robot-data): each gripper's second finger mimics the first, 19 bodies
+    // for 17 degrees of freedom; the replay poses every body.
+    let dir = scratch("html-baxter");
+    let (l, rep, _, data) = vendor_run("baxter", &dir);
+    let robot = fjm_urdf::load_urdf(&l.urdf_path()).unwrap();
+    let model = &robot.model;
+    let (nv, nb) = (model.nv(), model.nb());
+    assert_eq!((nv, nb), (17, 19));
+    check_poses(&data, 0, &rep, &l);
+    // Each body names the degree of freedom that drives it (its leader's for a follower).
+    let coupling = model.coupling().expect("mimic joints follow their leader");
+    let body_dof: Vec<usize> = data["scene"]["body_dof"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+    assert_eq!(body_dof, (0..nb).map(|i| coupling.dof_of_body(i)).collect::<Vec<_>>());
+    assert!(body_dof.iter().all(|&d| d < nv) && (0..nb).any(|i| coupling.is_follower(i)));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_vendor_robot_without_its_meshes_is_replayed_as_a_stick_figure() {
+    // The xArm7 of example-robot-data draws only meshes, which are not shipped: every body
+    // and the base get a sphere at their origin and a cylinder to each child joint (and to
+    // each merged fixed link), as long as its offset, axis (z) from the origin to it.
+    let dir = scratch("html-xarm7");
+    let (l, _, html, data) = vendor_run("xarm7", &dir);
+    let robot = fjm_urdf::load_urdf(&l.urdf_path()).unwrap();
+    let model = &robot.model;
+    let nb = model.nb();
+    let shapes = data["scene"]["shapes"].as_array().unwrap();
+    assert!(shapes.iter().all(|s| s["source"] == "skeleton"), "no mesh of the xArm7 is at hand");
+    let on = |b: Option<usize>| shapes.iter().filter(move |s| s["body"].as_u64().map(|v| v as usize) == b);
+    for b in std::iter::once(None).chain((0..nb).map(Some)) {
+        assert_eq!(on(b).filter(|s| s["kind"] == "sphere").count(), 1, "body {b:?}");
+        let mut ends = (0..nb).filter(|&c| model.parent(c) == b).map(|c| model.x_tree(c).r).collect::<Vec<_>>();
+        ends.extend(model.link_frames().iter().filter(|(_, body, _)| *body == b).map(|(_, _, x)| x.r));
+        ends.retain(|r| r.norm() > 1e-9);
+        let cylinders: Vec<&Value> = on(b).filter(|s| s["kind"] == "cylinder").collect();
+        assert_eq!(cylinders.len(), ends.len(), "body {b:?}: one segment per child joint and merged link");
+        for (s, r) in cylinders.iter().zip(&ends) {
+            let f = |k: &str| -> Vec<f64> { s[k].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect() };
+            let (q, pos) = (f("quat"), f("pos"));
+            let rot = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]));
+            assert!((s["dims"][1].as_f64().unwrap() - r.norm()).abs() < 1e-12, "body {b:?}: length");
+            assert!((rot * nalgebra::Vector3::z() - r.normalize()).norm() < 1e-12, "body {b:?}: axis");
+            assert!((nalgebra::Vector3::new(pos[0], pos[1], pos[2]) - r * 0.5).norm() < 1e-12, "body {b:?}: centre");
+        }
+    }
+    assert!(html.contains("drawn as a stick figure"));
+    // The 16 meshes it names (a visual and a collision mesh per link) are one note, not 16.
+    let notes: Vec<&str> = data["scene"]["notes"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    assert_eq!(notes.len(), 2, "{notes:?}");
+    assert!(notes[0].starts_with("16 meshes cannot be resolved (no mesh search path given), not drawn"), "{}", notes[0]);
+    assert!(notes[0].contains("link7 (visual)") && notes[0].contains("link7 (collision)"));
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -15,7 +15,7 @@ const f64 = b => new Float64Array(bytes(b));
 const f32 = b => new Float32Array(bytes(b));
 const PALETTE = ['#1f77b4', '#d62728', '#2ca02c', '#ff7f0e', '#9467bd', '#8c564b', '#e377c2', '#17becf', '#7f7f7f', '#bcbd22'];
 const color = i => PALETTE[i % PALETTE.length];
-const nb = D.joints.length;
+const nv = D.joints.length, nb = D.scene.bodies.length;
 
 // ---- replay state ----
 const runs = D.runs.map(r => ({
@@ -127,8 +127,9 @@ function applyFrame(v) {
   setPose(v.robot, v.run.poses, f);
   setPose(v.ghost, v.run.posesDes, f);
   for (const m of v.robot.mats) {
-    const d = Math.abs(v.run.defl[f * nb + m.body]);
-    const max = D.deflection_max[m.body];
+    const j = D.scene.body_dof[m.body];
+    const d = Math.abs(v.run.defl[f * nv + j]);
+    const max = D.deflection_max[j];
     m.mat.color.copy(m.base).lerp(RED, max > 0 ? Math.min(1, d / max) : 0);
   }
 }
@@ -166,7 +167,7 @@ function updateDeflection() {
   let html = '<table class="defl"><tr><th>deflection r·θm − q [rad]</th>' + D.joints.map(j => `<th>${j}</th>`).join('') + '</tr>';
   for (const v of state.views) {
     html += `<tr><th>${v.run.label}</th>` + D.joints.map((_, i) => {
-      const d = v.run.defl[v.frame * nb + i], max = D.deflection_max[i];
+      const d = v.run.defl[v.frame * nv + i], max = D.deflection_max[i];
       const a = max > 0 ? Math.min(1, Math.abs(d) / max) : 0;
       return `<td style="background: rgba(255,26,26,${(0.75 * a).toFixed(3)})">${d.toExponential(2)}</td>`;
     }).join('') + '</tr>';

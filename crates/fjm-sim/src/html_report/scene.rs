@@ -44,7 +44,8 @@ pub struct Shape {
     pub mesh: Option<usize>,
     /// Colour, red, green, blue, alpha in [0, 1].
     pub rgba: [f64; 4],
-    /// `visual` or `collision` (drawn from `<collision>` when the link has no drawable visual).
+    /// `visual`, `collision` (drawn from `<collision>` when the link has no drawable visual)
+    /// or `skeleton` (a stick figure for a body with nothing else drawable).
     pub source: &'static str,
 }
 
@@ -67,8 +68,11 @@ pub struct ObstacleShape {
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Scene {
     /// Body names (the child link of each movable joint; joint i moves body i), in model
-    /// order.
+    /// order (mimic followers included).
     pub bodies: Vec<String>,
+    /// Per body, the degree of freedom that drives it (itself, or a mimic follower's leader):
+    /// the index into the joints, the deflections and q.
+    pub body_dof: Vec<usize>,
     /// The shapes on the bodies and the base.
     pub shapes: Vec<Shape>,
     /// Triangle soups (base64 little-endian f32 x, y, z per vertex, three vertices per
@@ -103,11 +107,15 @@ pub fn scene(robot: &Robot, mesh_paths: &[PathBuf], obstacles: &[ObstacleSpec]) 
         frames.insert(name.as_str(), (*body, *x));
     }
     let bodies: Vec<String> = robot.joints.iter().map(|j| j.child_link.clone()).collect();
+    let body_dof = (0..model.nb()).map(|i| model.coupling().map_or(i, |c| c.dof_of_body(i))).collect();
     let base_dir = robot.source.as_deref().and_then(Path::parent);
-    let mut sc = Scene { bodies, ..Default::default() };
+    let mut sc = Scene { bodies, body_dof, ..Default::default() };
     let mut mesh_index: HashMap<PathBuf, Option<usize>> = HashMap::new();
     let mut mesh_bytes = 0usize;
     let mut drawn_links: Vec<&str> = Vec::new();
+    // Meshes that cannot be found, by reason: one note per reason (a vendor URDF without its
+    // meshes would otherwise list every link twice).
+    let mut unresolved: Vec<(String, Vec<(String, String)>)> = Vec::new();
     let mut place = |sc: &mut Scene,
                      link: &str,
                      xyz: &[f64; 3],
@@ -125,7 +133,12 @@ pub fn scene(robot: &Robot, mesh_paths: &[PathBuf], obstacles: &[ObstacleSpec]) 
                 let path = match fjm_urdf::mesh::resolve(filename, base_dir, mesh_paths) {
                     Ok(p) => p,
                     Err(e) => {
-                        sc.notes.push(format!("link `{link}`: {source} mesh `{filename}` {e}; not drawn"));
+                        let entry = (format!("link `{link}`: {source} mesh `{filename}`"), format!("{link} ({source})"));
+                        let reason = e.to_string();
+                        match unresolved.iter_mut().find(|(r, _)| *r == reason) {
+                            Some((_, v)) => v.push(entry),
+                            None => unresolved.push((reason, vec![entry])),
+                        }
                         return false;
                     }
                 };
@@ -181,9 +194,18 @@ pub fn scene(robot: &Robot, mesh_paths: &[PathBuf], obstacles: &[ObstacleSpec]) 
             from_collision.push(c.link.as_str());
         }
     }
+    for (reason, entries) in unresolved {
+        if let [(one, _)] = &entries[..] {
+            sc.notes.push(format!("{one} {reason}; not drawn"));
+        } else {
+            let short: Vec<&str> = entries.iter().map(|(_, s)| s.as_str()).collect();
+            sc.notes.push(format!("{} meshes {reason}, not drawn (the first: {}): {}", entries.len(), entries[0].0, short.join(", ")));
+        }
+    }
     if !from_collision.is_empty() {
         sc.notes.push(format!("drawn from <collision> (no drawable <visual>): {}", from_collision.join(", ")));
     }
+    skeleton(model, &mut sc);
     for (k, o) in obstacles.iter().enumerate() {
         let o = o.to_obstacle(k);
         let q = quat_of(&rpy(o.rpy[0], o.rpy[1], o.rpy[2]));
@@ -196,6 +218,83 @@ pub fn scene(robot: &Robot, mesh_paths: &[PathBuf], obstacles: &[ObstacleSpec]) 
         sc.obstacles.push(ObstacleShape { name: o.name, kind, dims, pos: o.xyz, quat: q });
     }
     sc
+}
+
+/// Half the largest extent of a shape (a mesh counts as large: its size is not known here).
+fn half_extent(s: &Shape) -> f64 {
+    match s.kind {
+        "box" => s.dims.iter().fold(0.0, |m: f64, &d| m.max(0.5 * d)),
+        "cylinder" => s.dims[0].max(0.5 * s.dims[1]),
+        "sphere" => s.dims[0],
+        _ => f64::INFINITY,
+    }
+}
+
+/// A stick figure for the bodies on which nothing could be drawn, or nothing larger than the
+/// figure's own radius (a vendor URDF whose meshes are not at hand, placeholder spheres of a
+/// millimetre): on each such body, and then also on a bare base, a sphere at its origin and a
+/// cylinder from it to every child joint and to the origin of every fixed link merged into it
+/// (its frame in the body). Radius: 6 % of the mean segment length, at least 5 mm. Adds a note
+/// naming the links so drawn.
+fn skeleton(model: &Model<f64>, sc: &mut Scene) {
+    let nb = model.nb();
+    // Segment ends in the body frame: child joints and merged fixed links.
+    let mut ends: HashMap<Option<usize>, Vec<Vector3<f64>>> = HashMap::new();
+    for i in 0..nb {
+        ends.entry(model.parent(i)).or_default().push(pose_of(model.x_tree(i)).0);
+    }
+    for (_, body, x) in model.link_frames() {
+        ends.entry(*body).or_default().push(pose_of(x).0);
+    }
+    let lengths: Vec<f64> = ends.values().flatten().map(|p| p.norm()).filter(|&l| l > 1e-9).collect();
+    let mean = if lengths.is_empty() { 0.1 } else { lengths.iter().sum::<f64>() / lengths.len() as f64 };
+    let radius = (0.06 * mean).max(0.005);
+    let seen = |b: Option<usize>| sc.shapes.iter().any(|s| s.body == b && half_extent(s) >= radius);
+    let bare_bodies: Vec<Option<usize>> = (0..nb).map(Some).filter(|&b| !seen(b)).collect();
+    if bare_bodies.is_empty() {
+        return;
+    }
+    let bare: Vec<Option<usize>> = std::iter::once(None).filter(|&b| !seen(b)).chain(bare_bodies).collect();
+    let link_of = |b: Option<usize>| b.map_or(model.root_link(), |i| model.body_link(i)).to_string();
+    let rgba = [0.55, 0.6, 0.7, 1.0];
+    let mut names = Vec::new();
+    for &b in &bare {
+        let link = link_of(b);
+        sc.shapes.push(Shape {
+            link: link.clone(),
+            body: b,
+            pos: [0.0; 3],
+            quat: [0.0, 0.0, 0.0, 1.0],
+            kind: "sphere",
+            dims: vec![1.5 * radius],
+            mesh: None,
+            rgba,
+            source: "skeleton",
+        });
+        for p in ends.get(&b).map_or(&[][..], |v| &v[..]) {
+            let len = p.norm();
+            if len <= 1e-9 {
+                continue;
+            }
+            // The cylinder's axis (z) along p; antiparallel to z: a half turn about x.
+            let q = UnitQuaternion::rotation_between(&Vector3::z(), p)
+                .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI));
+            let mid = p * 0.5;
+            sc.shapes.push(Shape {
+                link: link.clone(),
+                body: b,
+                pos: [mid.x, mid.y, mid.z],
+                quat: [q.i, q.j, q.k, q.w],
+                kind: "cylinder",
+                dims: vec![radius, len],
+                mesh: None,
+                rgba,
+                source: "skeleton",
+            });
+        }
+        names.push(link);
+    }
+    sc.notes.push(format!("drawn as a stick figure (nothing else drawable): {}", names.join(", ")));
 }
 
 fn load_mesh(path: &Path, budget_used: &mut usize) -> Result<String, String> {
@@ -234,15 +333,16 @@ pub fn replay_frames(t: &[f64]) -> Vec<usize> {
 }
 
 /// Body poses at the given samples, from fjm's forward kinematics of `q(k)` (`desired`: of
-/// `q_d(k)`): per frame, per body, position x, y, z and quaternion x, y, z, w (7 numbers).
+/// `q_d(k)`): per frame, per body (all `nb`, mimic followers included), position x, y, z and
+/// quaternion x, y, z, w (7 numbers).
 pub fn body_poses(model: &Model<f64>, rec: &Record, frames: &[usize], desired: bool) -> Vec<f64> {
-    let n = model.nv();
+    let (n, nb) = (model.nv(), model.nb());
     let mut ws = Workspace::new(model);
-    let mut out = Vec::with_capacity(frames.len() * n * 7);
+    let mut out = Vec::with_capacity(frames.len() * nb * 7);
     for &k in frames {
         let x = if desired { rec.x_des(k) } else { rec.x(k) };
         forward_kinematics(model, &mut ws, &x[..n]);
-        for i in 0..n {
+        for i in 0..nb {
             let (p, r) = pose_of(ws.body_transform(i));
             out.extend_from_slice(&[p.x, p.y, p.z]);
             out.extend_from_slice(&quat_of(&r));
