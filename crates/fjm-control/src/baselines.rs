@@ -133,6 +133,7 @@ impl Controller for BlSmc {
     }
     fn compute(&mut self, _t: f64, x: &[f64], reference: &ReferenceSample<'_>, _z: &[f64], u: &mut [f64], _zdot: &mut [f64]) {
         let n = self.nominal.n();
+        debug_assert!(reference.x_des.len() == 4 * n && reference.xdot_des.len() == 4 * n, "the reference has 4n entries");
         self.nominal.drift(&mut self.ws, x, &mut self.fnom);
         for (((v, &t), &a), &b) in self.v.iter_mut().zip(&self.t_scale).zip(x).zip(reference.x_des) {
             *v = t * (a - b);

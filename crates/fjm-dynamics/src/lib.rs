@@ -1,7 +1,8 @@
 //! # fjm-dynamics
 //!
 //! Rigid-body dynamics of fixed-base kinematic trees, generic over the scalar
-//! (`T: RealField + Copy`; `f64` is the fast path, dual numbers give exact derivatives):
+//! (`T: RealField + Copy`; `f64` is the fast path, dual numbers give exact derivatives;
+//! [`rnea_time_derivatives`] is f64 only):
 //!
 //! - [`rnea`]: inverse dynamics `τ = D(q) q̈ + C(q, q̇) q̇ + g(q)`
 //! - [`rnea_time_derivatives`]: `τ`, `τ̇`, `τ̈` along a trajectory from `q … q⁗`, one f64 pass
