@@ -87,3 +87,20 @@ fn bench_of_a_bad_scenario_is_bad_input() {
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(String::from_utf8_lossy(&out.stderr).trim().lines().count(), 1);
 }
+
+#[test]
+fn a_closed_stdout_ends_the_output_quietly_not_with_a_panic() {
+    // `fjm bench … | head`: the reader goes away; every later write fails with EPIPE (Rust
+    // ignores SIGPIPE), which `println!` would turn into a panic.
+    use std::process::Stdio;
+    let urdf = root().join("robots/planar2/planar2.urdf");
+    for args in [vec!["check", urdf.to_str().unwrap()], vec!["bench", urdf.to_str().unwrap(), "--states", "20", "--rounds", "3"]] {
+        let mut child =
+            Command::new(env!("CARGO_BIN_EXE_fjm")).args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("fjm runs");
+        drop(child.stdout.take()); // close the read end before fjm writes
+        let out = child.wait_with_output().expect("fjm ends");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked") && !err.contains("cannot write"), "fjm {args:?}: {err}");
+        assert!(out.status.success(), "fjm {args:?}: {:?}, {err}", out.status);
+    }
+}

@@ -146,27 +146,29 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
             "recommended_rk4_step": modes.recommended_rk4_step,
             "surface": surface,
         });
-        println!("{out}");
+        outln!("{out}");
         return Ok(());
     }
-    println!("linearization at the static equilibrium q = {q:?}");
-    println!("equilibrium input U* = {u_eq:?}");
-    println!("{:>4} {:>14} {:>14} {:>14} {:>10}", "mode", "Re λ [1/s]", "Im λ [rad/s]", "ω_n [rad/s]", "ζ");
+    outln!("linearization at the static equilibrium q = {q:?}");
+    outln!("equilibrium input U* = {u_eq:?}");
+    outln!("{:>4} {:>14} {:>14} {:>14} {:>10}", "mode", "Re λ [1/s]", "Im λ [rad/s]", "ω_n [rad/s]", "ζ");
     for (k, m) in modes.modes.iter().enumerate() {
         let zeta = m.damping_ratio.map_or("-".to_string(), |z| format!("{z:.4}"));
-        println!("{:>4} {:>14.6e} {:>14.6e} {:>14.6e} {:>10}", k, m.eigenvalue.re, m.eigenvalue.im, m.natural_frequency, zeta);
+        outln!("{:>4} {:>14.6e} {:>14.6e} {:>14.6e} {:>10}", k, m.eigenvalue.re, m.eigenvalue.im, m.natural_frequency, zeta);
     }
-    println!(
+    outln!(
         "max |λ| = {:.6e} 1/s; RK4 stability limit {:.3e} s; recommended fixed step {:.3e} s",
-        modes.max_abs, modes.rk4_stability_limit, modes.recommended_rk4_step
+        modes.max_abs,
+        modes.rk4_stability_limit,
+        modes.recommended_rk4_step
     );
     if let Some(sf) = &surface {
         let lim = sf["pole_limit_rad_s"].as_f64().map_or("none".to_string(), |l| format!("{l:.4e} rad/s"));
-        println!("RAFSMC surface (κ = {}, pole limit {lim}): s = C1 e_q + C2 r e_θm + C3 ė_q + r ė_θm, placed per joint on the linearization with gravity, the other links free", args.kappa);
+        outln!("RAFSMC surface (κ = {}, pole limit {lim}): s = C1 e_q + C2 r e_θm + C3 ė_q + r ė_θm, placed per joint on the linearization with gravity, the other links free", args.kappa);
         for (i, name) in model.joint_names().iter().enumerate() {
             let c = |k: &str| sf[k][i].as_f64().unwrap_or(f64::NAN);
             let limited = if sf["limited"][i].as_bool() == Some(true) { " (limited)" } else { "" };
-            println!(
+            outln!(
                 "  {name:<24} ω = {:>10.4} rad/s  poles |λ| = {:>10.4}{limited}  C_i = [{:.4e}, {:.4e}, {:.4e}, {:.4e}]",
                 c("joint_frequency"),
                 c("pole_magnitude"),
@@ -176,11 +178,11 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
                 c("c4")
             );
         }
-        println!("  coupled zero dynamics: max |λ| = {:.4e} rad/s", sf["zero_dynamics_max_abs"].as_f64().unwrap_or(f64::NAN));
-        println!("  smooth closed loop (continuous time) stable: {}", sf["closed_loop_stable"]);
+        outln!("  coupled zero dynamics: max |λ| = {:.4e} rad/s", sf["zero_dynamics_max_abs"].as_f64().unwrap_or(f64::NAN));
+        outln!("  smooth closed loop (continuous time) stable: {}", sf["closed_loop_stable"]);
         if let Some(sm) = sf["sampled"].as_object() {
             let f = |k: &str| sm.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-            println!(
+            outln!(
                 "  sampled closed loop at {} Hz (ZOH): {} — spectral radius {:.6} (margin {:.3e}), fastest mode |λ| = {:.4e} rad/s, |λ|·Ts = {:.3} on joint `{}`; |λ|·Ts ≤ {} needs ≥ {:.0} Hz",
                 f("control_rate"),
                 sm.get("verdict").and_then(|v| v.as_str()).unwrap_or("?"),

@@ -316,28 +316,28 @@ pub fn report(
         obj.insert("disturbed".into(), (!warnings.is_empty()).into());
         obj.insert("warnings".into(), warnings.clone().into());
         obj.insert("load_average".into(), serde_json::json!([load_before, load_after]));
-        println!("{}", serde_json::to_string_pretty(&obj).map_err(|e| CliError::failed(e.to_string()))?);
+        outln!("{}", serde_json::to_string_pretty(&obj).map_err(|e| CliError::failed(e.to_string()))?);
     } else {
-        println!("{header}");
-        println!(
+        outln!("{header}");
+        outln!(
             "{} rounds ({} passes over {} states in chunks of {}), quantities interleaved in each round; median over rounds,",
             samples.first().map_or(0, Vec::len),
             args.rounds,
             args.states,
             args.chunk.min(args.states)
         );
-        print!("spread = IQR / median, ");
-        println!("ratio to {reference} taken per round (1-min load average {} → {}):", fmt_load(load_before), fmt_load(load_after));
-        println!("  {:<24} {:>12} {:>7} {:>9} {:>7}", "quantity", "ns per call", "spread", format!("×{reference}"), "spread");
+        out!("spread = IQR / median, ");
+        outln!("ratio to {reference} taken per round (1-min load average {} → {}):", fmt_load(load_before), fmt_load(load_after));
+        outln!("  {:<24} {:>12} {:>7} {:>9} {:>7}", "quantity", "ns per call", "spread", format!("×{reference}"), "spread");
         for s in &summaries {
             let (ratio, rspread) = match s.ratio {
                 Some(rs) => (format!("{:.3}", rs.median), format!("{:.1} %", 100.0 * rs.spread)),
                 None => ("-".into(), "-".into()),
             };
-            println!("  {:<24} {:>12.1} {:>7} {ratio:>9} {rspread:>7}", s.name, s.time.median, format!("{:.1} %", 100.0 * s.time.spread));
+            outln!("  {:<24} {:>12.1} {:>7} {ratio:>9} {rspread:>7}", s.name, s.time.median, format!("{:.1} %", 100.0 * s.time.spread));
         }
         for (_, _, line) in derived.iter().filter(|d| !d.2.is_empty()) {
-            println!("{line}");
+            outln!("{line}");
         }
     }
     for w in &warnings {

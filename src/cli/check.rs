@@ -84,7 +84,7 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
         if let (Some(r), Some(q)) = (&report, &q) {
             v["collision"] = r.json(q);
         }
-        println!("{v}");
+        outln!("{v}");
         return Ok(());
     }
     let clearance = q.as_ref().zip(report.as_ref()).map(|(q, r)| r.text(q));
@@ -93,13 +93,13 @@ pub fn run(args: &CheckArgs) -> Result<(), CliError> {
         let sources = report.limit_sources.clone();
         let model = fjm_plant::FjmModel::new(robot.model.clone(), report.drives)
             .map_err(|e| CliError::input(format!("{}: {e}", drives.display())))?;
-        print!("{}", summary(&robot));
-        print!("{}", drive_summary(&model, drives, &sources));
+        out!("{}", summary(&robot));
+        out!("{}", drive_summary(&model, drives, &sources));
     } else {
-        print!("{}", summary(&robot));
+        out!("{}", summary(&robot));
     }
     if let Some(c) = clearance {
-        print!("{c}");
+        out!("{c}");
     }
     Ok(())
 }

@@ -223,8 +223,8 @@ pub fn run(args: &CompareArgs, registry: &Arc<Registry>) -> Result<(), CliError>
     }
     let diverged: Vec<&str> = reports.iter().filter(|(_, r, _)| r.summary.status != Status::Ok).map(|(n, _, _)| n.as_str()).collect();
     if !args.output.quiet || !diverged.is_empty() {
-        print!("{table}");
-        println!("  results in {}", dir.display());
+        out!("{table}");
+        outln!("  results in {}", dir.display());
     }
     if diverged.is_empty() {
         Ok(())

@@ -138,9 +138,9 @@ pub fn run(args: &DynamicsArgs) -> Result<(), CliError> {
     let report = compute(args)?;
     if args.json {
         let s = serde_json::to_string(&report).map_err(|e| CliError::failed(format!("cannot write JSON: {e}")))?;
-        println!("{s}");
+        outln!("{s}");
     } else {
-        print!("{}", table(&report));
+        out!("{}", table(&report));
     }
     Ok(())
 }

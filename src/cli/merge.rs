@@ -67,7 +67,7 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     merged.manifest.csv = out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
     write_json(&manifest_path, &merged.manifest).map_err(io)?;
     if !args.quiet {
-        println!(
+        outln!(
             "merged {} files: {} runs ({} ok, {} diverged, {} invalid, {} failed) → {}",
             files.len(),
             summary.runs,

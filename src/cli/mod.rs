@@ -7,6 +7,45 @@ use std::sync::Arc;
 use clap::{Parser, Subcommand};
 use fjm_sim::Registry;
 
+/// `println!` for the commands' results: once standard output is closed (`fjm bench … | head`)
+/// the rest is dropped quietly instead of a panic, and the command goes on (a run still writes
+/// its files); another write error is reported once on stderr ([`write_stdout`]).
+macro_rules! outln {
+    () => {
+        $crate::cli::write_stdout(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` likewise ([`outln!`]).
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!($($arg)*))
+    };
+}
+
+/// Set once a write to standard output failed: later output is dropped.
+static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Writes to standard output; after a failed write (a closed pipe: silently; anything else:
+/// one message on stderr) drops the rest. Never panics.
+pub fn write_stdout(args: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    use std::sync::atomic::Ordering::Relaxed;
+    if STDOUT_CLOSED.load(Relaxed) {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args).and_then(|()| out.flush()) {
+        STDOUT_CLOSED.store(true, Relaxed);
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("fjm: cannot write to standard output: {e}");
+        }
+    }
+}
+
 pub mod analyze;
 pub mod bench;
 pub mod bench_rounds;

@@ -55,12 +55,12 @@ pub fn run(args: &PlantArgs) -> Result<(), CliError> {
     model.derivatives(&mut ws, args.t, &x, &u, &DisturbanceInputs::NONE, &mut xdot);
     if args.json {
         let out = serde_json::json!({ "xdot": xdot, "joint_names": model.joint_names() });
-        println!("{out}");
+        outln!("{out}");
     } else {
-        println!("{:<24} {:>16} {:>16} {:>16} {:>16}", "joint", "dq/dt", "dθm/dt", "d²q/dt²", "d²θm/dt²");
+        outln!("{:<24} {:>16} {:>16} {:>16} {:>16}", "joint", "dq/dt", "dθm/dt", "d²q/dt²", "d²θm/dt²");
         let xd = fjm_plant::StateRef::split(&xdot, n);
         for (i, name) in model.joint_names().iter().enumerate() {
-            println!("{:<24} {:>16.9e} {:>16.9e} {:>16.9e} {:>16.9e}", name, xd.q[i], xd.theta[i], xd.qd[i], xd.thetad[i]);
+            outln!("{:<24} {:>16.9e} {:>16.9e} {:>16.9e} {:>16.9e}", name, xd.q[i], xd.theta[i], xd.qd[i], xd.thetad[i]);
         }
     }
     Ok(())

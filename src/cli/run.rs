@@ -157,7 +157,7 @@ pub fn run(args: &RunArgs, registry: &Arc<Registry>) -> Result<(), CliError> {
     let report = execute(&loaded, &opts).map_err(sim_error)?;
     let s = &report.summary;
     if !args.output.quiet || s.status != Status::Ok {
-        print!("{}", table(s, &dir));
+        out!("{}", table(s, &dir));
     }
     match (&s.error, s.status) {
         (Some(e), _) => Err(CliError::failed(format!("{}: {}; results up to then in {}", s.name, e.message, dir.display()))),

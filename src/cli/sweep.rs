@@ -127,7 +127,7 @@ pub fn run(args: &SweepArgs, registry: &std::sync::Arc<fjm_sim::Registry>) -> Re
         });
     }
     if !args.quiet || bad > 0 {
-        println!(
+        outln!(
             "{}: {} runs ({} ok, {} diverged, {} invalid, {} failed) → {}",
             base.scenario.name,
             summary.runs,
@@ -139,7 +139,7 @@ pub fn run(args: &SweepArgs, registry: &std::sync::Arc<fjm_sim::Registry>) -> Re
         );
         if let Some(b) = &summary.best {
             let p: Vec<String> = b.params.iter().map(|(k, v)| format!("{k} = {v}")).collect();
-            println!("  best {} = {:.4e} at run {} ({})", b.by, b.value, b.index, p.join(", "));
+            outln!("  best {} = {:.4e} at run {} ({})", b.by, b.value, b.index, p.join(", "));
         }
     }
     if bad > 0 {
