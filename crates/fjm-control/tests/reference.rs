@@ -98,7 +98,7 @@ fn dual_number_reference(
     ks: &[f64],
     bl: &[f64],
     t: f64,
-) -> (Vec<f64>, Vec<f64>) {
+) -> (Vec<f64>, Vec<f64>, Vec<[f64; 3]>) {
     use num_dual::Dual2_64;
     let n = rigid.nv();
     let model = rigid.cast::<Dual2_64>();
@@ -109,9 +109,10 @@ fn dual_number_reference(
     let qdd: Vec<_> = d.iter().map(|d| Dual2_64::new(d[2], d[3], d[4])).collect();
     let mut tau = vec![Dual2_64::new(0.0, 0.0, 0.0); n];
     fjm_dynamics::rnea(&model, &mut ws, &q, &qd, &qdd, &mut tau);
-    let (mut x, mut xd) = (vec![0.0; 4 * n], vec![0.0; 4 * n]);
+    let (mut x, mut xd, mut torque) = (vec![0.0; 4 * n], vec![0.0; 4 * n], vec![[0.0; 3]; n]);
     for i in 0..n {
         let tau = tau[i] + qd[i] * bl[i];
+        torque[i] = [tau.re, tau.v1, tau.v2];
         let q = q[i];
         x[i] = q.re;
         x[n + i] = (q.re + tau.re / ks[i]) / r[i];
@@ -122,7 +123,7 @@ fn dual_number_reference(
         xd[2 * n + i] = q.v2;
         xd[3 * n + i] = (q.v2 + tau.v2 / ks[i]) / r[i];
     }
-    (x, xd)
+    (x, xd, torque)
 }
 
 fn check_against_dual_numbers(name: &str, traj: LinkTrajectory, rigid: &fjm_dynamics::Model<f64>, r: &[f64], ks: &[f64], bl: &[f64]) {
@@ -130,7 +131,19 @@ fn check_against_dual_numbers(name: &str, traj: LinkTrajectory, rigid: &fjm_dyna
     let mut reference = ConsistentReference::new(traj.clone(), rigid, r, ks, bl);
     for &t in &[0.0, 0.31, 1.7, 2.6, 4.2, 9.0] {
         let (x, xd) = sample(&mut reference, t, n);
-        let (x0, xd0) = dual_number_reference(&traj, rigid, r, ks, bl, t);
+        let (x0, xd0, torque0) = dual_number_reference(&traj, rigid, r, ks, bl, t);
+        // `torque(i)`: τ_d + B_l q̇_d and its two derivatives, each order to 1e-12 of its largest entry.
+        for order in 0..3 {
+            let scale = torque0.iter().fold(1e-300f64, |m, v| m.max(v[order].abs()));
+            for (i, want) in torque0.iter().enumerate() {
+                let got = reference.torque(i)[order];
+                assert!(
+                    (got - want[order]).abs() <= 1e-12 * scale,
+                    "{name} t = {t}: torque({i})[{order}] = {got} vs dual numbers {}",
+                    want[order]
+                );
+            }
+        }
         // Relative to the largest entry of each block ([q, θm, q̇, θ̇m] of x_des and ẋ_des).
         for (what, got, want) in [("x_des", &x, &x0), ("xdot_des", &xd, &xd0)] {
             for block in 0..4 {
@@ -146,10 +159,6 @@ fn check_against_dual_numbers(name: &str, traj: LinkTrajectory, rigid: &fjm_dyna
                     );
                 }
             }
-        }
-        for i in 0..n {
-            let tq = reference.torque(i);
-            assert!(tq.iter().all(|v| v.is_finite()));
         }
     }
 }
