@@ -238,15 +238,13 @@ fn half_extent(s: &Shape) -> f64 {
 /// naming the links so drawn.
 fn skeleton(model: &Model<f64>, sc: &mut Scene) {
     let nb = model.nb();
-    // Segment ends in the body frame: child joints and merged fixed links.
-    let mut ends: HashMap<Option<usize>, Vec<Vector3<f64>>> = HashMap::new();
-    for i in 0..nb {
-        ends.entry(model.parent(i)).or_default().push(pose_of(model.x_tree(i)).0);
-    }
-    for (_, body, x) in model.link_frames() {
-        ends.entry(*body).or_default().push(pose_of(x).0);
-    }
-    let lengths: Vec<f64> = ends.values().flatten().map(|p| p.norm()).filter(|&l| l > 1e-9).collect();
+    // Segment ends (body, end in the body frame), in a fixed order so that the radius, a sum
+    // over them, is the same in every run: child joints, then merged fixed links.
+    let ends: Vec<(Option<usize>, Vector3<f64>)> = (0..nb)
+        .map(|i| (model.parent(i), pose_of(model.x_tree(i)).0))
+        .chain(model.link_frames().iter().map(|(_, body, x)| (*body, pose_of(x).0)))
+        .collect();
+    let lengths: Vec<f64> = ends.iter().map(|(_, p)| p.norm()).filter(|&l| l > 1e-9).collect();
     let mean = if lengths.is_empty() { 0.1 } else { lengths.iter().sum::<f64>() / lengths.len() as f64 };
     let radius = (0.06 * mean).max(0.005);
     let seen = |b: Option<usize>| sc.shapes.iter().any(|s| s.body == b && half_extent(s) >= radius);
@@ -271,7 +269,7 @@ fn skeleton(model: &Model<f64>, sc: &mut Scene) {
             rgba,
             source: "skeleton",
         });
-        for p in ends.get(&b).map_or(&[][..], |v| &v[..]) {
+        for (_, p) in ends.iter().filter(|(body, _)| *body == b) {
             let len = p.norm();
             if len <= 1e-9 {
                 continue;
