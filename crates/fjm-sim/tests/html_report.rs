@@ -283,7 +283,7 @@ fn a_vendor_robot_without_its_meshes_is_replayed_as_a_stick_figure() {
     let notes: Vec<&str> = data["scene"]["notes"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
     assert_eq!(notes.len(), 2, "{notes:?}");
     assert!(notes[0].starts_with("16 meshes cannot be resolved (no mesh search path given), not drawn"), "{}", notes[0]);
-    assert!(notes[0].contains("link7 (visual)") && notes[0].contains("link7 (collision)"));
+    assert!(notes[0].contains("link_base (visual), link1 (visual)") && notes[0].ends_with("and 4 more"), "{}", notes[0]);
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -198,8 +198,17 @@ pub fn scene(robot: &Robot, mesh_paths: &[PathBuf], obstacles: &[ObstacleSpec]) 
         if let [(one, _)] = &entries[..] {
             sc.notes.push(format!("{one} {reason}; not drawn"));
         } else {
-            let short: Vec<&str> = entries.iter().map(|(_, s)| s.as_str()).collect();
-            sc.notes.push(format!("{} meshes {reason}, not drawn (the first: {}): {}", entries.len(), entries[0].0, short.join(", ")));
+            // The first dozen by name; the rest counted.
+            const LISTED: usize = 12;
+            let short: Vec<&str> = entries.iter().take(LISTED).map(|(_, s)| s.as_str()).collect();
+            let more = entries.len().saturating_sub(LISTED);
+            let more = if more > 0 { format!(" and {more} more") } else { String::new() };
+            sc.notes.push(format!(
+                "{} meshes {reason}, not drawn (the first: {}): {}{more}",
+                entries.len(),
+                entries[0].0,
+                short.join(", ")
+            ));
         }
     }
     if !from_collision.is_empty() {
