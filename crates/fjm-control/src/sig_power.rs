@@ -115,12 +115,17 @@ pub fn sig_pow(v: &[f64], gamma: f64, out: &mut [f64]) {
 #[inline(always)]
 fn fast_pass(v: &[f64], gamma: f64, out: &mut [f64]) -> bool {
     let mut rare = false;
+    // Two passes (γ ln|v| into `out`, then the exponential in place): each loop keeps fewer
+    // constants live, so the vector registers hold them instead of reloading every iteration.
     for (o, &x) in out.iter_mut().zip(v) {
         let a = x.abs();
         let fast = (MIN_FAST..=MAX_FAST).contains(&a);
         rare |= !fast;
         let a = if fast { a } else { 1.0 };
-        *o = exp_normal(gamma * ln_normal(a)).copysign(x);
+        *o = gamma * ln_normal(a);
+    }
+    for (o, &x) in out.iter_mut().zip(v) {
+        *o = exp_normal(*o).copysign(x);
     }
     rare
 }
