@@ -49,6 +49,9 @@ pub enum Topology {
     Chain,
     /// Random tree: parent(i) uniform among the earlier bodies.
     Tree,
+    /// Random forest: parent(i) uniform among the fixed base and the earlier bodies, so that
+    /// several bodies hang from the base (several roots, as a two-arm robot on a fixed torso).
+    Forest,
 }
 
 /// A random valid inertia about the centre of mass (positive definite, triangle inequality).
@@ -101,6 +104,10 @@ fn random_builder(n: usize, rng: &mut SplitMix64, topology: Topology, with_prism
                     movable[rng.below(movable.len())].clone()
                 }
             }
+            Topology::Forest => match rng.below(movable.len() + 1) {
+                0 => "base".to_string(),
+                k => movable[k - 1].clone(),
+            },
         };
         let name = format!("link{i}");
         b.add_link(&name, Some(random_link_inertia(rng))).expect("fresh name");

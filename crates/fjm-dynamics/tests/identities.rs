@@ -10,7 +10,7 @@ use num_dual::{Dual64, DualStruct};
 fn models() -> Vec<(String, Model<f64>)> {
     let mut out = Vec::new();
     for n in 1..=12 {
-        for (topo, name) in [(Topology::Chain, "chain"), (Topology::Tree, "tree")] {
+        for (topo, name) in [(Topology::Chain, "chain"), (Topology::Tree, "tree"), (Topology::Forest, "forest")] {
             out.push((format!("{name}{n}"), random_model(n, 1000 + n as u64, topo, n % 3 == 0)));
         }
     }

@@ -101,7 +101,7 @@ fn elbow_mimicking_the_shoulder_is_a_one_dof_system_in_closed_form() {
 fn models() -> Vec<(String, Model<f64>)> {
     let mut out = Vec::new();
     for n in [3, 4, 6, 9, 12] {
-        for (topo, name) in [(Topology::Chain, "chain"), (Topology::Tree, "tree")] {
+        for (topo, name) in [(Topology::Chain, "chain"), (Topology::Tree, "tree"), (Topology::Forest, "forest")] {
             out.push((format!("{name}{n}"), random_mimic_model(n, 300 + n as u64, topo, n % 2 == 0)));
         }
     }

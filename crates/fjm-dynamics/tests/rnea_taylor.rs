@@ -62,7 +62,7 @@ fn check_against_duals(name: &str, model: &Model<f64>, seed: u64) -> f64 {
 fn matches_the_dual_number_rnea_on_random_chains_and_trees() {
     let mut worst = 0.0f64;
     for n in 1..=12 {
-        for (topo, name) in [(Topology::Chain, "chain"), (Topology::Tree, "tree")] {
+        for (topo, name) in [(Topology::Chain, "chain"), (Topology::Tree, "tree"), (Topology::Forest, "forest")] {
             for prismatic in [false, true] {
                 let m = random_model(n, 500 + n as u64, topo, prismatic);
                 worst = worst.max(check_against_duals(&format!("{name}{n} prismatic={prismatic}"), &m, 9 + n as u64));
