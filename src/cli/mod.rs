@@ -31,7 +31,7 @@ static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicB
 
 /// Writes to standard output; after a failed write (a closed pipe: silently; anything else:
 /// one message on stderr) drops the rest. Never panics.
-pub fn write_stdout(args: std::fmt::Arguments<'_>) {
+pub(crate) fn write_stdout(args: std::fmt::Arguments<'_>) {
     use std::io::Write as _;
     use std::sync::atomic::Ordering::Relaxed;
     if STDOUT_CLOSED.load(Relaxed) {
