@@ -30,6 +30,17 @@ fn browser() -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
+/// [`browser`], or `None` after saying the test is skipped (a failure instead when
+/// `FJM_REQUIRE_BROWSER` is set).
+fn browser_or_skip() -> Option<PathBuf> {
+    let exe = browser();
+    if exe.is_none() {
+        assert!(std::env::var("FJM_REQUIRE_BROWSER").is_err(), "FJM_REQUIRE_BROWSER is set but no Chromium was found");
+        eprintln!("skipped: no Chromium (set FJM_CHROMIUM or install chromium)");
+    }
+    exe
+}
+
 /// Runs the browser headless on `url` with `args`, killed after 120 s; stdout.
 fn headless(exe: &Path, profile: &Path, url: &str, args: &[&str]) -> String {
     let mut cmd = Command::new(exe);
@@ -134,11 +145,7 @@ fn check_drawn_poses(s: &Value, rep: &fjm_sim::RunReport, robot: &fjm_urdf::Robo
 
 #[test]
 fn a_vendor_report_with_mimic_joints_and_no_meshes_renders_and_poses_every_body() {
-    let Some(exe) = browser() else {
-        assert!(std::env::var("FJM_REQUIRE_BROWSER").is_err(), "FJM_REQUIRE_BROWSER is set but no Chromium was found");
-        eprintln!("skipped: no Chromium (set FJM_CHROMIUM or install chromium)");
-        return;
-    };
+    let Some(exe) = browser_or_skip() else { return };
     // Baxter: two mimic followers (19 bodies, 17 DoF), its meshes not shipped (primitives
     // and stick figures drawn).
     let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -157,11 +164,7 @@ fn a_vendor_report_with_mimic_joints_and_no_meshes_renders_and_poses_every_body(
 
 #[test]
 fn the_report_renders_in_chromium_and_draws_fjms_poses() {
-    let Some(exe) = browser() else {
-        assert!(std::env::var("FJM_REQUIRE_BROWSER").is_err(), "FJM_REQUIRE_BROWSER is set but no Chromium was found");
-        eprintln!("skipped: no Chromium (set FJM_CHROMIUM or install chromium)");
-        return;
-    };
+    let Some(exe) = browser_or_skip() else { return };
     let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(repo.join("scenarios/planar2_tracking.toml")).unwrap().replace("duration = 10.0", "duration = 2.0");
     let (rep, loaded, st, url, dir) = self_test(&exe, "planar2", &text, &repo.join("scenarios"));
